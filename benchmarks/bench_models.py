@@ -24,12 +24,15 @@ scenario (``config/default.yaml`` for the gear-coupling rotor, else the model's 
 The real-time targets: papers 000-003 (gear coupling, MHD bearing, gear pair, spiral bevel)
 >= 50x at 10 kHz end to end into a bag; the reduced dual rotor >= 5x. On a MISS the end-to-end
 run is profiled (cProfile, top functions by own time) to show where the time goes.
+
+``ROTOR_TWIN_BENCH_MODELS=gear_pair,spiral_bevel`` limits the run to those models.
 """
 from __future__ import annotations
 
 import cProfile
 import io
 import math
+import os
 import pstats
 import shutil
 import time
@@ -72,7 +75,14 @@ def scenario_for(model: str):
 
 
 def rhs_evals(model, n: int, dt: float, s: float) -> tuple[int | None, str]:
-    """Nominal RHS evaluations of the model's last ``advance`` of ``n`` samples (None: unknown)."""
+    """Nominal RHS evaluations of the model's last ``advance`` of ``n`` samples (None: unknown).
+
+    A model that counts them itself sets ``last_rhs_evals = (count, how)`` in ``advance``; that
+    count is used first.
+    """
+    own = getattr(model, "last_rhs_evals", None)
+    if own is not None:
+        return int(own[0]), str(own[1])
     try:
         if model.name == "gear_coupling_rotor":
             return 4 * int(model.last_steps), "4 x capped RK4 steps"
@@ -346,7 +356,13 @@ def run(ctx: Context) -> None:
     """Benchmark every registered model that imports (see the module docstring)."""
     from rotor_twin.models.registry import MODELS, model_class
 
+    wanted = [m for m in os.environ.get("ROTOR_TWIN_BENCH_MODELS", "").split(",") if m]
+    unknown = sorted(set(wanted) - set(MODELS))
+    if unknown:
+        raise SystemExit(f"ROTOR_TWIN_BENCH_MODELS: unknown model(s) {unknown}; known: {list(MODELS)}")
     for name in MODELS:
+        if wanted and name not in wanted:
+            continue
         try:
             model_class(name)
         except Exception as e:
