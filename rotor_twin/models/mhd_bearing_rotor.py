@@ -42,7 +42,7 @@ import numpy as np
 from numba import njit
 
 from rotor_twin.config import param
-from rotor_twin.integrate.rk4 import benettin, rk4_block
+from rotor_twin.integrate.rk4 import _speed, benettin
 from rotor_twin.models.base import Block, Channel, DivergenceError, DrivetrainModel, Shaft
 from rotor_twin.models.mhd_perturbation import QuadraticRotor
 from rotor_twin.models.oil_film import (
@@ -465,6 +465,135 @@ def mhd_out(t, y, s, p, row):  # pragma: no cover
             row[17] = c * y[5]
 
 
+# ------------------------------------------------------------------ model-specific block kernel
+# The state and the RK4 stages live in scalar locals (issue #7, docs/performance.md): the
+# generic ``rk4_block`` keeps them in small arrays and pays a store/load round trip per stage.
+# The arithmetic below is operation for operation that of ``rk4_block`` + ``mhd_rhs``, so both
+# paths agree to round-off (tests/test_mhd_kernel.py).
+
+
+@njit(inline="always")
+def _mhd_f(x, yy, u, v, zx, zy, sn, s, code, sq, ts, c, p):  # pragma: no cover
+    """:func:`mhd_rhs` on scalars: (ẋ, ẏ, u̇, v̇, ż_x, ż_y, θ̇_rotor, θ̇_f) (ż = 0 unless rigid).
+
+    ``sn`` is sin θ_f (the kernel shares it between stages with equal phase), ``c`` the tuple
+    of constants unpacked from ``p`` by :func:`mhd_rk4_block` (a call with
+    more than 30 arguments would not be inlined by numba).
+    """
+    cs, dm, km, x0, y0, dl, kz, gbw, bbw, nbw, g0, qf, omf, r2max, omn, alpha, beta, mu1, mu2 = c
+    if code == CODE_QUAD:
+        xa = x0 + x
+        ya = y0 + yy
+    else:
+        xa = x
+        ya = yy
+    if xa * xa + ya * ya >= r2max:
+        nan = np.nan
+        return nan, nan, nan, nan, nan, nan, nan, nan
+    exc = qf * sn
+    if code == CODE_QUAD:
+        xd = u / omn
+        yd = v / omn
+        ax = -alpha * x + beta * yd - 2.0 * mu1 * xd + _quad_terms(x, yy, xd, yd, p, P_AQ)
+        ay = -alpha * yy - beta * xd - 2.0 * mu2 * yd + _quad_terms(x, yy, xd, yd, p, P_BQ)
+        return u, v, omn * omn * ax, omn * omn * ay + exc, 0.0, 0.0, s, omf
+    fx, fy = film_force_xy(x, yy, u, v, s, cs, sq, ts)
+    if code == CODE_SOFT:
+        mx = -dm * u - km * (x - x0)
+        my = -dm * v - km * (yy - y0)
+        rx = 0.0
+        ry = 0.0
+    else:
+        mx = -dm * u - km * (dl * (x - x0) + (1.0 - dl) * zx)
+        my = -dm * v - km * (dl * (yy - y0) + (1.0 - dl) * zy)
+        rx, _, _ = _bw_rate(u, zx, kz, gbw, bbw, nbw)
+        ry, _, _ = _bw_rate(v, zy, kz, gbw, bbw, nbw)
+    return u, v, fx + mx, fy + my + g0 + exc, rx, ry, s, omf
+
+
+@njit(cache=True)
+def mhd_rk4_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y):  # pragma: no cover
+    """RK4 block of this model with scalar state: same contract and results as ``rk4_block``.
+
+    Integrates ``n_samples`` samples of spacing ``dt`` with ``substeps`` classical RK4 steps
+    each, the speed ramping linearly from ``s0`` to ``s1`` over the block; ``y`` is updated in
+    place (once per sample) and row ``i`` of ``Y`` gets :func:`mhd_out` at ``t0 + (i+1) dt``.
+    Returns the number of good samples (less than ``n_samples`` once the state is non-finite,
+    i.e. the journal reached ``rho_max``).
+    """
+    code = int(p[P_CODE])
+    rigid = code == CODE_RIGID
+    na = 6 if rigid else 4
+    sq = int(p[P_SQ])
+    ts = p[P_TS] != 0.0
+    c = (p[P_CS], p[P_DM], p[P_KM], p[P_X0], p[P_Y0], p[P_DELTA], p[P_KZ], p[P_GBW], p[P_BBW],
+         p[P_NBW], p[P_G0], p[P_QF], p[P_OMF], p[P_RHOMAX] * p[P_RHOMAX], p[P_OMN], p[P_ALPHA],
+         p[P_BETA], p[P_MU1], p[P_MU2])
+    x = y[0]
+    yy = y[1]
+    u = y[2]
+    v = y[3]
+    zx = y[4] if rigid else 0.0
+    zy = y[5] if rigid else 0.0
+    th = y[na]
+    thf = y[na + 1]
+    h = dt / substeps
+    T = dt * n_samples
+    const = s0 == s1
+    for i in range(n_samples):
+        for j in range(substeps):
+            if const:  # _speed gives s0 + 0 (t - t0)/T = s0 exactly
+                sa = s0
+                sm = s0
+                se = s0
+            else:
+                t = t0 + (i * substeps + j) * h
+                sa = _speed(t, t0, T, s0, s1)
+                sm = _speed(t + 0.5 * h, t0, T, s0, s1)
+                se = _speed(t + h, t0, T, s0, s1)
+            a0, a1, a2, a3, a4, a5, a6, a7 = _mhd_f(
+                x, yy, u, v, zx, zy, math.sin(thf), sa, code, sq, ts, c, p)
+            hh = 0.5 * h
+            ph2 = thf + hh * a7
+            sn2 = math.sin(ph2)
+            b0, b1, b2, b3, b4, b5, b6, b7 = _mhd_f(
+                x + hh * a0, yy + hh * a1, u + hh * a2, v + hh * a3, zx + hh * a4,
+                zy + hh * a5, sn2, sm, code, sq, ts, c, p)
+            ph3 = thf + hh * b7
+            sn3 = sn2 if ph3 == ph2 else math.sin(ph3)  # θ̇_f is constant: the same phase
+            c0, c1, c2, c3, c4, c5, c6, c7 = _mhd_f(
+                x + hh * b0, yy + hh * b1, u + hh * b2, v + hh * b3, zx + hh * b4,
+                zy + hh * b5, sn3, sm, code, sq, ts, c, p)
+            d0, d1, d2, d3, d4, d5, d6, d7 = _mhd_f(
+                x + h * c0, yy + h * c1, u + h * c2, v + h * c3, zx + h * c4,
+                zy + h * c5, math.sin(thf + h * c7), se, code, sq, ts, c, p)
+            h6 = h / 6.0
+            x += h6 * (a0 + 2.0 * b0 + 2.0 * c0 + d0)
+            yy += h6 * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
+            u += h6 * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
+            v += h6 * (a3 + 2.0 * b3 + 2.0 * c3 + d3)
+            if rigid:
+                zx += h6 * (a4 + 2.0 * b4 + 2.0 * c4 + d4)
+                zy += h6 * (a5 + 2.0 * b5 + 2.0 * c5 + d5)
+            th += h6 * (a6 + 2.0 * b6 + 2.0 * c6 + d6)
+            thf += h6 * (a7 + 2.0 * b7 + 2.0 * c7 + d7)
+        y[0] = x
+        y[1] = yy
+        y[2] = u
+        y[3] = v
+        if rigid:
+            y[4] = zx
+            y[5] = zy
+        y[na] = th
+        y[na + 1] = thf
+        for q in range(y.shape[0]):
+            if not np.isfinite(y[q]):
+                return i
+        te = t0 + (i + 1) * dt
+        mhd_out(te, y, _speed(te, t0, T, s0, s1), p, Y[i])
+    return n_samples
+
+
 # ------------------------------------------------------------------ results and the model
 
 
@@ -611,7 +740,10 @@ class MHDBearingRotor(DrivetrainModel):
 
     def advance(self, state: np.ndarray, t0: float, n_samples: int, dt: float,
                 speed0: float, speed1: float) -> Block:
-        """Integrate one block with the shared compiled RK4 (steps <= h_max/ω*, see the params).
+        """Integrate one block with the model's compiled RK4 (steps <= h_max/ω*, see the params).
+
+        ``mhd_rk4_block`` (scalar state, cached compilation) gives the results of the shared
+        ``rk4_block(mhd_rhs, mhd_out, ...)`` to round-off.
 
         Raises :class:`DivergenceError` when the journal reaches ``rho_max`` of the clearance
         (contact: the film law is singular there) or the state becomes non-finite.
@@ -622,8 +754,8 @@ class MHDBearingRotor(DrivetrainModel):
             raise ValueError(f"n_samples, dt: need n_samples >= 1 and dt > 0 (got {n_samples}, {dt})")
         Y = np.empty((n_samples, len(self.channels)))
         sub = self._substeps(dt, speed0, speed1)
-        good = rk4_block(mhd_rhs, mhd_out, state, float(t0), float(dt), int(n_samples), sub,
-                         self._p, float(speed0), float(speed1), Y, np.inf)
+        good = mhd_rk4_block(state, float(t0), float(dt), int(n_samples), sub, self._p,
+                             float(speed0), float(speed1), Y)
         if good < n_samples:
             raise DivergenceError(self.name, t0 + (good + 1) * dt,
                                   f"journal reached rho_max = {self.params.rho_max:g} of the "

@@ -1,0 +1,108 @@
+"""The MHD rotor's own scalar-state RK4 kernel reproduces the shared ``rk4_block`` path (issue #7).
+
+``MHDBearingRotor.advance`` integrates with ``mhd_rk4_block`` (state and stages in scalar locals,
+cached compilation). The generic path ``rk4_block(mhd_rhs, mhd_out, ...)`` is still what
+Benettin's tangent integration builds on; both must give the same outputs from the same state,
+for every formulation, at constant speed and along a speed ramp, and fail at the same sample
+when the journal reaches the sleeve.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rotor_twin.config import load_scenario
+from rotor_twin.integrate.rk4 import rk4_block
+from rotor_twin.models.base import DivergenceError
+from rotor_twin.models.mhd_bearing_rotor import (
+    MHDBearingRotor,
+    MHDBearingRotorParams,
+    mhd_out,
+    mhd_rhs,
+    mhd_rk4_block,
+)
+
+CONFIG = Path(__file__).resolve().parents[1] / "config"
+
+
+def _both(m: MHDBearingRotor, state: np.ndarray, n: int, dt: float, s0: float, s1: float,
+          t0: float = 0.0):
+    """(good, Y, end state) of the generic and of the model kernel from copies of ``state``."""
+    sub = m._substeps(dt, s0, s1)
+    res = []
+    for new in (False, True):
+        y = state.copy()
+        Y = np.full((n, len(m.channels)), np.nan)
+        if new:
+            good = mhd_rk4_block(y, t0, dt, n, sub, m.packed, s0, s1, Y)
+        else:
+            good = rk4_block(mhd_rhs, mhd_out, y, t0, dt, n, sub, m.packed, s0, s1, Y, np.inf)
+        res.append((good, Y, y))
+    return res
+
+
+def _assert_same(a, b, rtol: float = 1e-12) -> None:
+    (ga, Ya, ya), (gb, Yb, yb) = a, b
+    assert ga == gb
+    scale = np.max(np.abs(Ya[:ga]), axis=0) + 1e-300
+    assert np.max(np.abs(Ya[:ga] - Yb[:gb]) / scale) < rtol
+    if ga == Ya.shape[0]:
+        assert np.max(np.abs(ya - yb) / (np.abs(ya) + 1.0)) < rtol
+
+
+@pytest.mark.parametrize("scenario", ["mhd_bearing_rotor_periodic", "mhd_bearing_rotor_saturation"])
+def test_kernel_equals_generic_rk4_on_the_scenarios(scenario):
+    sc = load_scenario(CONFIG / f"{scenario}.yaml")
+    m = sc.make_model()
+    s = m.nominal_speed
+    st = m.initial_state()
+    # settle with the generic path, then compare 600 samples at 10 kHz from the settled state
+    rk4_block(mhd_rhs, mhd_out, st, 0.0, 1e-4, 5000, m._substeps(1e-4, s, s), m.packed, s, s,
+              np.empty((5000, len(m.channels))), np.inf)
+    a, b = _both(m, st, 600, 1e-4, s, s, t0=0.5)
+    assert a[0] == 600
+    _assert_same(a, b)
+
+
+def test_kernel_equals_generic_rk4_for_the_chaotic_scenario_over_a_short_span():
+    m = load_scenario(CONFIG / "mhd_bearing_rotor_chaotic.yaml").make_model()
+    s = m.nominal_speed
+    a, b = _both(m, m.initial_state(), 300, 1e-4, s, s)
+    _assert_same(a, b)
+
+
+@pytest.mark.parametrize("kw", [dict(material="soft"), dict(material="rigid", n_BW=1.7),
+                                dict(material="soft", squeeze_law="full_film",
+                                     tangential_squeeze=True)])
+def test_kernel_equals_generic_rk4_along_a_speed_ramp(kw):
+    m = MHDBearingRotor(MHDBearingRotorParams(**kw))
+    s = m.nominal_speed
+    a, b = _both(m, m.initial_state(), 400, 2e-4, 0.8 * s, 1.1 * s, t0=0.3)
+    assert a[0] == 400
+    _assert_same(a, b)
+    # the rotor angle channel really integrates the ramp: mean speed 0.95 s over the block
+    i = m.channel_index("theta_rotor")
+    th = a[1][:, i]
+    assert abs((th[-1] - th[0]) / (399 * 2e-4) - 0.95 * s) < 1e-3 * s
+
+
+def test_kernel_stops_at_the_same_sample_on_contact_and_advance_raises():
+    m = MHDBearingRotor(MHDBearingRotorParams(Q=1.5))  # reaches the sleeve in ~2 periods
+    s = m.nominal_speed
+    a, b = _both(m, m.initial_state(), 2000, 1e-4, s, s)
+    assert a[0] < 2000
+    _assert_same(a, b)
+    with pytest.raises(DivergenceError, match="rho_max"):
+        m.advance(m.initial_state(), 0.0, 2000, 1e-4, s, s)
+
+
+def test_advance_uses_the_kernel_and_matches_the_generic_path():
+    m = MHDBearingRotor()
+    s = m.nominal_speed
+    st = m.initial_state()
+    blk = m.advance(st.copy(), 0.0, 300, 1e-4, s, s)
+    (_, Ya, _), _ = _both(m, st, 300, 1e-4, s, s)
+    assert np.all(np.isfinite(blk.y))
+    assert np.max(np.abs(blk.y - Ya) / (np.max(np.abs(Ya), axis=0) + 1e-300)) < 1e-12
