@@ -771,7 +771,12 @@ class SpiralBevel(DrivetrainModel):
             self._guards = chain_guards_gte if chain else sdof_guards_gte
         else:
             self._guards = chain_guards if chain else sdof_guards
-        self._block, self._lyap = _ENTRY[(params.variant, params.gte_scale > 0.0)]
+        # the block integrator is the model's own scalar-state kernel (same algorithm and
+        # operation order as the generic switched_block, which is kept for reference and tests)
+        from rotor_twin.models import spiral_bevel_kernel as _kernel
+
+        self._block_generic, self._lyap = _ENTRY[(params.variant, params.gte_scale > 0.0)]
+        self._block = _kernel.chain_block if chain else _kernel.sdof_block
         self._out = chain_out if chain else sdof_out
         self._classify = chain_classify if chain else sdof_classify
         self._channels = _COMMON + (_CHAIN if chain else ())
@@ -889,11 +894,13 @@ class SpiralBevel(DrivetrainModel):
         return self._run(state, t0, n_samples, dt, s0, s1, sub)
 
     def _run(self, state: np.ndarray, t0: float, n: int, dt: float, s0: float, s1: float,
-             sub: int) -> Block:
+             sub: int, generic: bool = False) -> Block:
+        # generic=True: the generic switched_block kernel (the reference of the scalar kernel)
         w = self.params.omega_n
         Y = np.empty((n, len(self._channels)))
         r = int(self._classify(state, self.p))
-        good, _, _ = self._block(state, r, w * t0, w * dt, n, sub, self.p, s0, s1, Y,
+        block = self._block_generic if generic else self._block
+        good, _, _ = block(state, r, w * t0, w * dt, n, sub, self.p, s0, s1, Y,
                                  self.params.max_dte, self._m - 1, 4)
         if good < n:
             raise DivergenceError(self.name, t0 + (good + 1) * dt,
