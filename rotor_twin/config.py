@@ -246,6 +246,9 @@ class DiagnosticsSection:
     lyapunov_every: int = param(5, lo=1, hi=1000, doc="updates between λ_max / 0-1 estimates "
                                 "(the costliest analyses; in between the last estimate is reported)")
     lyapunov_min_samples: int = param(2000, lo=100, doc="samples needed before a λ estimate")
+    embedding_every: int = param(6, lo=1, hi=1000, doc="λ estimates between fresh choices of the "
+                                 "delay embedding (AMI + false neighbours; re-chosen sooner when "
+                                 "the dominant line moves by > 5 % or the decimation changes)")
     max_samples: int = param(20000, lo=256, hi=2_000_000, doc="window is decimated to at most this")
 
 

@@ -93,6 +93,7 @@ class DiagnosticsPipeline:
         self._ring: A.RingBuffer | None = None
         self.updates = 0
         self._lyap_last: tuple[int, Any, float | None, Status, int] | None = None
+        self._embedding: _Embedding | None = None
         dwell = 2.5 * self.settings.update_period
         self.flag_chaos = A.Flag(0.5, 0.25, dwell, name="chaos")
         self.flag_comb = A.Flag(0.1, 0.05, dwell, name="combination_resonance")
@@ -312,17 +313,30 @@ class DiagnosticsPipeline:
             ctx.lyap, ctx.chaos01 = res, k01
             return status
         x = w[:, 1]
-        step = max(1, int(np.ceil(x.size / self.settings.max_samples)))
-        # resample to ~ 25 samples per dominant period when the signal is oversampled
-        if ctx.peaks is not None and ctx.peaks.peaks:
-            f_dom = ctx.peaks.peaks[0].frequency
-            if f_dom > 0:
-                step = max(step, int(self.fs / (25.0 * f_dom)))
+        step_min = max(1, int(np.ceil(x.size / self.settings.max_samples)))
+        emb = self._embedding_for(step_min, ctx)
+        if emb is not None:
+            step = emb.step  # the decimation goes with the embedding chosen for it
+        else:
+            step = step_min
+            # resample to ~ 25 samples per dominant period when the signal is oversampled
+            f_dom = self._dominant_hz(ctx)
+            if f_dom is not None and f_dom > 0:
+                step = max(step, int(self.fs / (25.0 * f_dom) + 1e-6))
         xs = x[::step]
-        res = A.largest_lyapunov(xs, dt=step / self.fs)
+        if emb is None:
+            res = A.largest_lyapunov(xs, dt=step / self.fs)
+            self._embedding = _Embedding(res.delay, res.dimension, step,
+                                         self._dominant_hz(ctx), uses=1)
+        else:
+            res = A.largest_lyapunov(xs, dt=step / self.fs, delay=emb.delay,
+                                     dimension=emb.dimension)
+            emb.uses += 1
         ctx.lyap = res
         try:  # the noise-robust second opinion (Gottwald & Melbourne), fixed seed
-            ctx.chaos01 = float(A.chaos01_test(xs).K)
+            # subsampled by the embedding delay: the first AMI minimum that its "auto" rule
+            # would compute again
+            ctx.chaos01 = float(A.chaos01_test(xs, subsample=max(1, int(res.delay))).K)
         except A.AnalysisError:
             ctx.chaos01 = None
         values = {"lambda_max": res.value, "uncertainty": res.uncertainty,
@@ -334,6 +348,30 @@ class DiagnosticsPipeline:
         status = Status("lyapunov", OK, f"λ_max = {res.value:.4g} ± {res.uncertainty:.2g} 1/s", values)
         self._lyap_last = (self.updates, res, ctx.chaos01, status, w.shape[0])
         return status
+
+    @staticmethod
+    def _dominant_hz(ctx: "_Context") -> float | None:
+        return ctx.peaks.peaks[0].frequency if ctx.peaks is not None and ctx.peaks.peaks else None
+
+    def _embedding_for(self, step_min: int, ctx: "_Context") -> "_Embedding | None":
+        """The cached delay embedding (with its decimation step) if it still fits, else None.
+
+        Choosing the embedding (first AMI minimum, false nearest neighbours) is about half the
+        cost of a λ estimate and gives the same (delay, dimension) while the signal's time
+        scale stays put. It is re-chosen every ``embedding_every`` estimates, when the window
+        needs a coarser decimation than ``step`` (``step_min``: at most ``max_samples``), and
+        when the dominant line moves by more than 5 % (a speed ramp, a regime change). The
+        rule depends only on the data, so live, replayed and offline runs make the same choices.
+        """
+        e = self._embedding
+        if e is None or e.step < step_min or e.uses >= self.settings.embedding_every:
+            return None
+        f = self._dominant_hz(ctx)
+        if (f is None) != (e.f_dominant is None):
+            return None
+        if f is not None and e.f_dominant is not None and abs(f - e.f_dominant) > 0.05 * e.f_dominant:
+            return None
+        return e
 
     def _bases(self, ctx: "_Context") -> dict[str, float]:
         bases = {k: float(v) for k, v in (self.info.get("base_frequencies_hz") or {}).items()
@@ -406,6 +444,17 @@ class DiagnosticsPipeline:
         """
         f = ctx.peaks.peaks[0].frequency if ctx.peaks is not None and ctx.peaks.peaks else 1.0
         return 0.05 * f
+
+
+@dataclass
+class _Embedding:
+    """The delay embedding chosen for the λ estimates, and how often it has been used."""
+
+    delay: int
+    dimension: int
+    step: int
+    f_dominant: float | None
+    uses: int
 
 
 @dataclass

@@ -130,3 +130,24 @@ def test_bad_input_is_named():
         chaos01_test(x, subsample=20)
     with pytest.raises(AnalysisInputError, match="constant"):
         chaos01_test(np.ones(500))
+
+
+def _kc_reference(phi: np.ndarray, c: np.ndarray, n_cut: int) -> np.ndarray:
+    """The textbook form of K_c: complex exponentials, MSD by the definition (O(N n_cut))."""
+    N = phi.size
+    j = np.arange(1, N + 1)
+    z = np.cumsum(phi[None, :] * np.exp(1j * np.outer(c, j)), axis=1)
+    n = np.arange(1, n_cut + 1)
+    M = np.array([[np.mean(np.abs(z[r, k:] - z[r, :-k]) ** 2) for k in n] for r in range(c.size)])
+    V = phi.mean() ** 2 * (1.0 - np.cos(np.outer(c, n))) / (1.0 - np.cos(c))[:, None]
+    return np.array([np.corrcoef(n, M[r] - V[r])[0, 1] for r in range(c.size)])
+
+
+def test_fast_kc_equals_the_definition():
+    # the rotation recurrence for exp(i j c) and the short FFT correlation are exact rewrites
+    from rotor_twin.analysis.chaos01 import _kc
+
+    rng = np.random.default_rng(3)
+    phi = np.sin(0.7 * np.arange(1500)) + 0.5 * rng.standard_normal(1500) + 0.3
+    c = np.sort(rng.uniform(math.pi / 5, 4 * math.pi / 5, 7))
+    np.testing.assert_allclose(_kc(phi, c, 150), _kc_reference(phi, c, 150), rtol=0, atol=1e-9)

@@ -139,3 +139,37 @@ def test_interpolation_error_is_not_taken_for_a_small_torus(tone, expected):
                                      units=units, dt=1 / fs))
     last = {x.name: x for x in ups[-1].statuses}
     assert last["regime"].values["label"] == expected, last["poincare"]
+
+
+def test_embedding_is_reused_while_the_signal_stays_put_and_rechosen_when_it_moves(monkeypatch):
+    import rotor_twin.analysis.lyapunov as L
+
+    calls: list[int] = []
+    real = L.choose_embedding
+    monkeypatch.setattr(L, "choose_embedding", lambda *a, **k: calls.append(1) or real(*a, **k))
+    fs, n = 2000.0, 100
+    t = np.arange(1, int(24.0 * fs) + 1) / fs
+    f = np.where(t < 12.0, 20.0, 40.0)  # the dominant line doubles at t = 12 s
+    ph = 2 * np.pi * np.cumsum(f) / fs
+    y_all = np.column_stack([np.cos(ph) + 0.3 * np.cos(0.37 * ph), np.sin(ph)])
+    blocks = [SignalBlock(t=t[i:i + n], y=y_all[i:i + n], names=("x_B", "y_B"), units=("m", "m"),
+                          dt=1 / fs) for i in range(0, len(t), n)]
+
+    def run(every):
+        calls.clear()
+        s = build(DiagnosticsSection, {"window": 4.0, "update_period": 1.0, "lyapunov_every": 1,
+                                       "embedding_every": every}, "d")
+        lyap = [(u.t, st.values) for u in _run(blocks, s) for st in u.statuses
+                if st.name == "lyapunov" and st.level == 0]
+        assert sum(v["t_estimate"] == tt for tt, v in lyap) >= 20  # λ at every update
+        return lyap, len(calls)
+
+    # only the jump of the dominant line makes a fresh choice: one at the start, one after it
+    lyap, n_calls = run(1000)
+    assert n_calls == 2
+    before = {v["delay"] for tt, v in lyap if tt <= 12.0}
+    after = {v["delay"] for tt, v in lyap if tt >= 16.0}
+    assert len(before) == 1 and len(after) == 1 and before != after
+    # on the schedule: every 4th estimate chooses afresh (24 updates: 6 choices)
+    _, n_calls = run(4)
+    assert 5 <= n_calls <= 7

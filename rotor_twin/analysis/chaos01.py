@@ -5,6 +5,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import fft as sfft
+from numba import njit
 from scipy.signal import resample_poly
 
 from rotor_twin.analysis._results import ResultMixin
@@ -132,19 +134,47 @@ def chaos01_test(x, *, subsample: int | str = "auto", n_c: int = 100,
                          step_rule=rule, n_samples=int(N), n_cut=int(n_cut), seed=int(seed))
 
 
+@njit(cache=True)
+def _translation(phi, c):  # pragma: no cover
+    """z_c(m) = sum_{j<=m} phi(j) exp(i j c) for every c (rows), j = 1..N, and S2 = [0, cumsum |z|^2].
+
+    exp(i j c) by rotation, re-anchored to the exact cos/sin every 128 steps (round-off
+    stays ~1e-14; 10x faster than evaluating a complex exponential per j).
+    """
+    N = phi.size
+    z = np.empty((c.size, N), dtype=np.complex128)
+    S2 = np.empty((c.size, N + 1))
+    for r in range(c.size):
+        rot = complex(math.cos(c[r]), math.sin(c[r]))
+        acc = 0.0 + 0.0j
+        s2 = 0.0
+        S2[r, 0] = 0.0
+        w = rot
+        for j in range(N):
+            if j % 128 == 0:
+                a = (j + 1) * c[r]
+                w = complex(math.cos(a), math.sin(a))
+            acc += phi[j] * w
+            z[r, j] = acc
+            s2 += acc.real * acc.real + acc.imag * acc.imag
+            S2[r, j + 1] = s2
+            w *= rot
+    return z, S2
+
+
 def _kc(phi: np.ndarray, c: np.ndarray, n_cut: int) -> np.ndarray:
     """K_c for each c (correlation of n with the modified MSD D_c(n), n = 1..n_cut)."""
     N = phi.size
-    j = np.arange(1, N + 1)
     # z_c(m) = sum_{j<=m} phi(j) exp(i j c), shape (len(c), N)
-    z = np.cumsum(phi[None, :] * np.exp(1j * np.outer(c, j)), axis=1)
+    z, S2 = _translation(np.ascontiguousarray(phi, dtype=float),
+                         np.ascontiguousarray(c, dtype=float))
     n = np.arange(1, n_cut + 1)
     # sum_{j=1}^{N-n} |z(j+n) - z(j)|^2 = sum_{m>=n} |z(m)|^2 + sum_{m<N-n} |z(m)|^2
     #                                     - 2 Re sum_m z(m+n) conj z(m)     (0-based m)
-    S2 = np.concatenate([np.zeros((c.size, 1)), np.cumsum(np.abs(z) ** 2, axis=1)], axis=1)
-    nfft = 1 << int(math.ceil(math.log2(2 * N)))
-    F = np.fft.fft(z, nfft, axis=1)
-    R = np.fft.ifft(np.conj(F) * F, axis=1)[:, 1: n_cut + 1]
+    # lags 1..n_cut of a circular correlation of length >= N + n_cut are the linear ones
+    nfft = 1 << int(math.ceil(math.log2(N + n_cut)))
+    F = sfft.fft(z, nfft, axis=1)
+    R = sfft.ifft(np.conj(F) * F, axis=1)[:, 1: n_cut + 1]
     tot = (S2[:, N][:, None] - S2[:, n]) + S2[:, N - n] - 2.0 * R.real
     M = tot / (N - n)[None, :]
     Ephi = phi.mean()

@@ -21,6 +21,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import fft as sfft
 from scipy.spatial import cKDTree
 
 from rotor_twin.analysis._results import ResultMixin
@@ -103,8 +104,8 @@ def _spectrum(x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     xc = x - x.mean()
     n = xc.size
     win = np.hanning(n)
-    P = np.abs(np.fft.rfft(xc * win)) ** 2
-    f = np.fft.rfftfreq(n, dt)
+    P = np.abs(sfft.rfft(xc * win)) ** 2
+    f = sfft.rfftfreq(n, dt)
     return f[1:], P[1:]  # drop DC
 
 
@@ -134,8 +135,8 @@ def autocorrelation(x, max_lag: int) -> np.ndarray:
     max_lag = _check_int(max_lag, "max_lag", 1, a.size - 1)
     xc = a - a.mean()
     nfft = 1 << int(math.ceil(math.log2(2 * a.size)))
-    F = np.fft.rfft(xc, nfft)
-    r = np.fft.irfft(F * np.conj(F), nfft)[: max_lag + 1]
+    F = sfft.rfft(xc, nfft)
+    r = sfft.irfft(F * np.conj(F), nfft)[: max_lag + 1]
     return r / r[0]
 
 

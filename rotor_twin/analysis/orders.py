@@ -17,6 +17,7 @@ from fractions import Fraction
 from typing import Mapping, Sequence
 
 import numpy as np
+from scipy import fft as sfft
 from numpy.lib.stride_tricks import sliding_window_view
 from scipy.interpolate import CubicSpline
 
@@ -303,7 +304,7 @@ def waterfall(t: Sequence[float] | np.ndarray, x: Sequence[float] | np.ndarray, 
     starts = np.arange(0, t.size - segment_length + 1, step)
     segs = sliding_window_view(x, segment_length)[starts]
     segs = segs - segs.mean(axis=1, keepdims=True)
-    amp = np.abs(np.fft.rfft(segs * w, axis=1)) / w.sum()
+    amp = np.abs(sfft.rfft(segs * w, axis=1)) / w.sum()
     amp[:, 1:] *= 2.0
     if segment_length % 2 == 0:
         amp[:, -1] /= 2.0
@@ -320,7 +321,7 @@ def waterfall(t: Sequence[float] | np.ndarray, x: Sequence[float] | np.ndarray, 
     else:
         speeds = np.full(starts.size, np.nan)
     return Waterfall(times=times, speeds=speeds,
-                     frequencies=np.fft.rfftfreq(segment_length, d=1.0 / fs), amplitudes=amp,
+                     frequencies=sfft.rfftfreq(segment_length, d=1.0 / fs), amplitudes=amp,
                      resolution=fs / segment_length, segment_length=segment_length, step=step,
                      window=repr(key), _window_key=key)
 

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
+from scipy import fft as sfft
 
 from ._results import ResultMixin
 from .errors import AnalysisInputError, require
@@ -298,7 +299,7 @@ def _sequence_line_fraction(p: np.ndarray, n_lines: int = 6, half_width: int = 2
     """
     q = p - p.mean(axis=0)
     w = np.hanning(q.shape[0] + 2)[1:-1]
-    power = np.sum(np.abs(np.fft.rfft(q * w[:, None], axis=0)) ** 2, axis=1)
+    power = np.sum(np.abs(sfft.rfft(q * w[:, None], axis=0)) ** 2, axis=1)
     power[0] = 0.0
     total = power.sum()
     if total <= 0:

@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
+from scipy import fft as sfft
 from numpy.lib.stride_tricks import sliding_window_view
 from scipy import ndimage, signal, stats
 
@@ -234,9 +235,9 @@ def _welch(z: np.ndarray, fs: float, segment_length: int | None, resolution: flo
     key = _window_key(window)
     w = _window_array(key, nseg)
     if onesided:
-        spec = np.fft.rfft(segs * w, axis=1)
+        spec = sfft.rfft(segs * w, axis=1)
     else:
-        spec = np.fft.fftshift(np.fft.fft(segs * w, axis=1), axes=1)
+        spec = sfft.fftshift(sfft.fft(segs * w, axis=1), axes=1)
     power = np.mean(np.abs(spec) ** 2, axis=0) / w.sum() ** 2
     enbw = nseg * np.sum(w ** 2) / w.sum() ** 2
     return power, nseg, segs.shape[0], key, float(enbw)
@@ -274,7 +275,7 @@ def amplitude_spectrum(x: Sequence[float] | np.ndarray, fs: float, *,
     amp[1:] *= 2.0
     if nseg % 2 == 0:
         amp[-1] /= 2.0   # Nyquist bin is not doubled
-    freqs = np.fft.rfftfreq(nseg, d=1.0 / fs)
+    freqs = sfft.rfftfreq(nseg, d=1.0 / fs)
     return AmplitudeSpectrum(frequencies=freqs, amplitudes=amp, fs=float(fs),
                              resolution=float(fs) / nseg, segment_length=nseg,
                              n_segments=nseg_count, overlap=float(overlap), window=repr(key),
@@ -297,7 +298,7 @@ def full_spectrum(x: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarr
     require(axis_unit in ("Hz", "order"), f"axis_unit={axis_unit!r} must be 'Hz' or 'order'")
     power, nseg, nseg_count, key, enbw = _welch(xa + 1j * ya, fs, segment_length, resolution,
                                                 overlap, window, detrend, onesided=False)
-    freqs = np.fft.fftshift(np.fft.fftfreq(nseg, d=1.0 / fs))
+    freqs = sfft.fftshift(sfft.fftfreq(nseg, d=1.0 / fs))
     return FullSpectrum(frequencies=freqs, amplitudes=np.sqrt(power), fs=float(fs),
                         resolution=float(fs) / nseg, segment_length=nseg, n_segments=nseg_count,
                         overlap=float(overlap), window=repr(key), enbw_bins=enbw,
