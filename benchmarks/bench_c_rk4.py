@@ -7,15 +7,22 @@ stable):
 
 * **C**: ``benchmarks/c/gc_rk4.c``, the 4-state nondimensional form (scaling of eq. (4)),
   compiled now with ``gcc -O3 -march=native`` and called through ctypes once for the whole span;
-* **twin kernel**: the shared ``rotor_twin.integrate.rk4.rk4_block`` with the model's
-  ``gc_rhs`` / ``gc_out`` passed as numba first-class functions (5 SI states, 13 SI output
-  channels per sample: what every RK4 model of the twin runs);
+* **twin kernel**: ``rotor_twin.models.gear_coupling_kernel.gc_rk4_block``, the kernel that
+  ``GearCouplingRotor.advance`` calls (5 SI states, 13 SI output channels per sample), in its
+  fixed-step mode (``capped=False``: the stability cap is not evaluated, every step is h_max, as
+  in the C file). The target is judged on this line;
+* **twin kernel, capped**: the same kernel exactly as ``advance`` runs it (``capped=True``: the
+  step cap of ``gc_hcap`` is computed every step; on this limit cycle it never binds, so the
+  steps are the same and the difference is the cost of the cap);
+* **generic shared kernel**: the shared ``rotor_twin.integrate.rk4.rk4_block`` with the model's
+  ``gc_rhs`` / ``gc_out`` passed as numba first-class functions (state and stages in small
+  arrays; what ``advance`` used before its own kernel);
 * **numba inlined**: a line-by-line numba port of the C file (same 4-state form, rhs inlined), to
   separate numba's code generation from the cost of calling the rhs through a function pointer;
 * **numba scalar-state**: the same port with the state and the RK stages held in scalar locals
   (no arrays inside the step): what numba reaches when nothing goes through memory;
-* **model.advance**: the model's real block integrator (RK4 with the stability-capped step) over
-  the same span, for context.
+* **model.advance**: the model's real block integrator (``gc_rk4_block`` with the stability-capped
+  step, plus the divergence checks and the time vector) over the same span, for context.
 
 The trajectories are compared sample by sample (x, y, x', y' at 10 kHz) so the comparison is
 honest: same equations, same arithmetic, agreement to round-off. Kernel speed is RHS
@@ -182,6 +189,7 @@ def run(ctx: Context) -> None:
     """Measure and print the kernel ratios (see the module docstring)."""
     from rotor_twin.config import load_scenario
     from rotor_twin.integrate.rk4 import rk4_block
+    from rotor_twin.models.gear_coupling_kernel import gc_rk4_block
     from rotor_twin.models.gear_coupling_rotor import N_OUT, gc_out, gc_rhs
     from rotor_twin.simulation import Simulation
 
@@ -205,22 +213,55 @@ def run(ctx: Context) -> None:
     ctx.note(f"limit cycle at Omega = {s:.2f} rad/s, span {span:g} s, h = {h * 1e6:g} us, "
              f"{n_steps:,} RK4 steps ({evals:,} rhs evaluations), output every {sub} steps")
 
-    # ---- twin kernel: shared rk4_block with first-class gc_rhs/gc_out (5 SI states)
     p = P.packed()
+
+    # ---- twin kernel: the model's own gc_rk4_block (5 SI states in registers), fixed step
     Y = np.empty((n_samples, N_OUT))
-    warm = y0.copy()
-    t_jit = timed(lambda: rk4_block(gc_rhs, gc_out, warm, 0.0, dt, 10, sub, p, s, s,
-                                    Y[:10], 1e12))
-    ctx.note(f"first call of rk4_block(gc_rhs, ...) incl. numba compilation: {t_jit.wall:.2f} s")
+    t_jit = timed(lambda: gc_rk4_block(y0.copy(), 0.0, dt, 10, h, p, s, s, Y[:10], 1e12, False))
+    ctx.note(f"first call of gc_rk4_block (numba-cached, cache=True): {t_jit.wall:.3f} s")
+    fixed_steps = 0
 
     def twin():
+        nonlocal fixed_steps
         y = y0.copy()
-        good = rk4_block(gc_rhs, gc_out, y, 0.0, dt, n_samples, sub, p, s, s, Y, 1e12)
+        good, fixed_steps = gc_rk4_block(y, 0.0, dt, n_samples, h, p, s, s, Y, 1e12, False)
         if good != n_samples:
             raise RuntimeError("twin kernel diverged")
         return y
 
     tw = best_of(twin, repeat)
+    if fixed_steps != n_steps:
+        raise RuntimeError(f"fixed-step kernel took {fixed_steps} steps, expected {n_steps}")
+
+    # ---- the same kernel in the capped mode of advance (gc_hcap evaluated every step)
+    Ycap = np.empty((n_samples, N_OUT))
+    capped_steps = 0
+
+    def twin_capped():
+        nonlocal capped_steps
+        y = y0.copy()
+        good, capped_steps = gc_rk4_block(y, 0.0, dt, n_samples, h, p, s, s, Ycap, 1e12, True)
+        if good != n_samples:
+            raise RuntimeError("twin kernel (capped) diverged")
+        return y
+
+    tcap = best_of(twin_capped, repeat)
+
+    # ---- generic shared kernel: rk4_block with first-class gc_rhs/gc_out (stages in arrays)
+    Yg = np.empty((n_samples, N_OUT))
+    warm = y0.copy()
+    t_jit = timed(lambda: rk4_block(gc_rhs, gc_out, warm, 0.0, dt, 10, sub, p, s, s,
+                                    Yg[:10], 1e12))
+    ctx.note(f"first call of rk4_block(gc_rhs, ...) incl. numba compilation: {t_jit.wall:.2f} s")
+
+    def generic():
+        y = y0.copy()
+        good = rk4_block(gc_rhs, gc_out, y, 0.0, dt, n_samples, sub, p, s, s, Yg, 1e12)
+        if good != n_samples:
+            raise RuntimeError("generic kernel diverged")
+        return y
+
+    tg = best_of(generic, repeat)
 
     # ---- numba port of the C file (4-state nondimensional, rhs inlined)
     wR, eR, vR = P.omega_R, P.e_R, P.v_R
@@ -262,16 +303,16 @@ def run(ctx: Context) -> None:
 
         tc = best_of(c_run, repeat)
 
-    # ---- model.advance (stability-capped RK4, the model's real integrator)
+    # ---- model.advance (stability-capped gc_rk4_block, the model's real integrator)
     ym = y0.copy()
     model.advance(ym.copy(), 0.0, 10, dt, s, s)
-    steps_capped = 0
+    steps_adv = 0
 
     def adv():
-        nonlocal steps_capped
+        nonlocal steps_adv
         y = y0.copy()
         blk = model.advance(y, 0.0, n_samples, dt, s, s)
-        steps_capped = model.last_steps
+        steps_adv = model.last_steps
         return blk
 
     ta = best_of(adv, repeat)
@@ -284,9 +325,13 @@ def run(ctx: Context) -> None:
                          np.max(np.abs(U[:, 2] * vR - Y[:, 2])) / vR,
                          np.max(np.abs(U[:, 3] * vR - Y[:, 3])) / vR))
 
-    d_num = max(dev(Un), dev(Us))
+    def dev_si(Z: np.ndarray) -> float:
+        return dev(Z[:, :4] / np.array([eR, eR, vR, vR]))
+
+    d_num = max(dev(Un), dev(Us), dev_si(Yg))
     ctx.figure("numba ports vs twin kernel, max deviation", d_num, "e_R",
-               "x, y in e_R and x', y' in v_R, every sample", digits=2)
+               "numba ports and the generic shared kernel; x, y in e_R and x', y' in v_R, "
+               "every sample", digits=2)
     ok = d_num < AGREE_TOL
     d_c = float("nan")
     if tc is not None:
@@ -295,9 +340,11 @@ def run(ctx: Context) -> None:
                    f"tolerance {AGREE_TOL:g}: {'agree' if d_c < AGREE_TOL else 'DISAGREE'}",
                    digits=2)
         ok = ok and d_c < AGREE_TOL
-    d_a = float(max(np.max(np.abs(Ya[:, 0] - Y[:, 0])), np.max(np.abs(Ya[:, 1] - Y[:, 1])))) / eR
+    d_cap = dev_si(Ycap)
+    d_a = dev_si(Ya)
     ctx.figure("model.advance (capped step) vs fixed step, max deviation", d_a, "e_R",
-               f"{steps_capped:,} capped steps vs {n_steps:,} fixed", digits=2)
+               f"{steps_adv:,} capped steps vs {n_steps:,} fixed; the capped kernel alone "
+               f"{d_cap:.2g} e_R, {capped_steps:,} steps", digits=2)
     if not ok:
         ctx.note("WARNING: the kernels disagree beyond the tolerance; the speed ratios compare "
                  "different computations")
@@ -310,9 +357,17 @@ def run(ctx: Context) -> None:
     def wall(t) -> str:
         return f"{fmt(evals / t.wall)} evals/s by wall time"
 
-    ctx.figure("twin kernel rk4_block(gc_rhs)", rate(tw), "rhs evals/s per CPU s",
+    ctx.figure("twin kernel gc_rk4_block, fixed step", rate(tw), "rhs evals/s per CPU s",
                f"{span / tw.cpu:.0f}x real time; best CPU {tw.cpu:.3f} s, best wall {tw.wall:.3f} s",
                cpu=wall(tw))
+    ctx.figure("twin kernel gc_rk4_block, capped (as in advance)", 4 * capped_steps / tcap.cpu,
+               "rhs evals/s per CPU s",
+               f"{span / tcap.cpu:.0f}x real time; {capped_steps:,} steps; best CPU "
+               f"{tcap.cpu:.3f} s, best wall {tcap.wall:.3f} s",
+               cpu=f"{fmt(4 * capped_steps / tcap.wall)} evals/s by wall time")
+    ctx.figure("generic shared kernel rk4_block(gc_rhs)", rate(tg), "rhs evals/s per CPU s",
+               f"{span / tg.cpu:.0f}x real time; best CPU {tg.cpu:.3f} s, best wall {tg.wall:.3f} s",
+               cpu=wall(tg))
     ctx.figure("numba inlined port", rate(tn), "rhs evals/s per CPU s",
                f"best CPU {tn.cpu:.3f} s, best wall {tn.wall:.3f} s", cpu=wall(tn))
     ctx.figure("numba scalar-state port", rate(tsc), "rhs evals/s per CPU s",
@@ -320,24 +375,34 @@ def run(ctx: Context) -> None:
     ctx.figure("model.advance (capped RK4)", span / ta.cpu, "x real time per CPU s",
                f"best CPU {ta.cpu:.3f} s, best wall {ta.wall:.3f} s",
                cpu=f"{fmt(span / ta.wall)}x by wall time")
-    ctx.data["c_rk4"] = {"twin_evals_per_cpu_s": rate(tw), "inlined_evals_per_cpu_s": rate(tn),
+    ctx.data["c_rk4"] = {"twin_evals_per_cpu_s": rate(tw),
+                         "twin_capped_evals_per_cpu_s": 4 * capped_steps / tcap.cpu,
+                         "generic_evals_per_cpu_s": rate(tg), "inlined_evals_per_cpu_s": rate(tn),
                          "dev_c": d_c, "dev_inlined": d_num, "span": span, "steps": n_steps}
+    ctx.ratio("twin kernel / generic shared kernel speed", tg.cpu / tw.cpu,
+              "registers instead of stage arrays; same 5 SI states and 13 outputs")
     if tc is not None:
         ctx.figure("plain C gcc -O3", rate(tc), "rhs evals/s per CPU s",
                    f"best CPU {tc.cpu:.3f} s, best wall {tc.wall:.3f} s", cpu=wall(tc))
         ctx.data["c_rk4"]["c_evals_per_cpu_s"] = rate(tc)
         r = tc.cpu / tw.cpu
         ctx.ratio("twin kernel / C speed", r,
-                  f"same equations, same {n_steps:,} steps, CPU time; by wall time "
-                  f"{tc.wall / tw.wall:.3f}", cpu=f"{fmt(tc.wall / tw.wall)}× by wall time")
+                  f"gc_rk4_block fixed step; same equations, same {n_steps:,} steps, CPU time; "
+                  f"by wall time {tc.wall / tw.wall:.3f}",
+                  cpu=f"{fmt(tc.wall / tw.wall)}× by wall time")
+        rc = (4 * capped_steps / tcap.cpu) / rate(tc)
+        ctx.ratio("twin kernel capped / C speed", rc,
+                  "rhs evals per CPU s, incl. the step cap the C file does not compute",
+                  cpu=f"{fmt((4 * capped_steps / tcap.wall) / (evals / tc.wall))}× by wall time")
+        ctx.ratio("generic shared kernel / C speed", tc.cpu / tg.cpu,
+                  f"by wall time {tc.wall / tg.wall:.3f}", cpu=f"{fmt(tc.wall / tg.wall)}× by wall time")
         ctx.ratio("numba inlined / C speed", tc.cpu / tn.cpu,
                   f"by wall time {tc.wall / tn.wall:.3f}", cpu=f"{fmt(tc.wall / tn.wall)}× by wall time")
         ctx.ratio("numba scalar-state / C speed", tc.cpu / tsc.cpu,
                   f"by wall time {tc.wall / tsc.wall:.3f}", cpu=f"{fmt(tc.wall / tsc.wall)}× by wall time")
-        ctx.ratio("twin kernel / numba inlined speed", tn.cpu / tw.cpu,
+        ctx.ratio("generic shared kernel / numba inlined speed", tn.cpu / tg.cpu,
                   "cost of the rhs call through a function argument and the 13 SI outputs")
         ctx.target("twin kernel / C speed", r, 0.5, extra_ok=ok, why="trajectories disagree")
     else:
-        ctx.ratio("numba scalar-state / C speed", tc.cpu / tsc.cpu,
-                  f"by wall time {tc.wall / tsc.wall:.3f}", cpu=f"{fmt(tc.wall / tsc.wall)}× by wall time")
-        ctx.ratio("twin kernel / numba inlined speed", tn.cpu / tw.cpu)
+        ctx.ratio("twin kernel / numba scalar-state speed", tsc.cpu / tw.cpu)
+        ctx.ratio("generic shared kernel / numba inlined speed", tn.cpu / tg.cpu)

@@ -34,14 +34,14 @@ from numba import njit
 from rotor_twin.config import param
 from rotor_twin.integrate.rk4 import benettin
 from rotor_twin.integrate.errors import ShootingError
-from rotor_twin.integrate.rk4_capped import rk4_block_capped
 from rotor_twin.integrate.shooting import (Branch, PeriodicOrbit, continue_forced, shoot_autonomous,
                                            shoot_forced)
 from rotor_twin.models.base import (Block, Channel, DivergenceError, DrivetrainModel, Shaft)
-
-# indices of the packed parameter vector p (see GearCouplingParams.packed)
-_M, _MU, _EU, _DX, _DY, _G, _KX, _KY, _AX, _AY, _W, _F0, _VS, _AF, _HM, _CS = range(16)
-_NP = 16
+# the block kernel of advance(), and the indices of the packed parameter vector p (see
+# GearCouplingParams.packed), whose layout is defined once, in the kernel's module
+from rotor_twin.models.gear_coupling_kernel import (_AF, _AX, _AY, _CS, _DX, _DY, _EU, _F0, _G,
+                                                    _HM, _KX, _KY, _M, _MU, _NP, _VS, _W,
+                                                    gc_rk4_block)
 
 
 @dataclass(frozen=True)
@@ -288,6 +288,10 @@ def gc_jac(t, y, s, p, J):  # pragma: no cover
 def gc_hcap(t, y, s, p, dy):  # pragma: no cover
     """Largest stable RK4 step at state y: 2/λ_loc of the friction (for ``rk4_block_capped``).
 
+    Inlined, operation for operation, in :func:`~rotor_twin.models.gear_coupling_kernel.
+    gc_rk4_block` (the integrator of :meth:`GearCouplingRotor.advance`); this first-class form
+    is the reference the kernel is tested against.
+
     The friction Jacobian J_w = F0 (g I + (g'/v) w wᵀ) has the rates F0 tanh(z)/(m v)
     across and F0 sech²(z)/(m v*) along w (z = v/v*), both ≤ F0/(m v*). They are evaluated at
     the pessimistic v_eff = v - |dw/dt| h_max, so that a step cannot run into sticking unseen.
@@ -429,16 +433,16 @@ class _Orbits:
         if align:
             rem = (-y[4]) % (2.0 * math.pi)
             if rem > 1e-9:
-                good, _ = rk4_block_capped(gc_rhs, gc_out, gc_hcap, y, 0.0, rem / s, 1,
-                                           self.params.h_max, p, s, s, Y, 1e12)
+                good, _ = gc_rk4_block(y, 0.0, rem / s, 1, self.params.h_max, p, s, s, Y, 1e12,
+                                       True)
                 if good < 1:
                     raise DivergenceError(GearCouplingRotor.name, 0.0, "strobe alignment")
             y[4] -= 2.0 * math.pi * round(y[4] / (2.0 * math.pi))
         dt = 2.0 * math.pi / s / per_rev
         out = np.empty((n_rev, 5))
         for k in range(n_rev):
-            good, _ = rk4_block_capped(gc_rhs, gc_out, gc_hcap, y, 0.0, dt, per_rev,
-                                       self.params.h_max, p, s, s, Y, 1e12)
+            good, _ = gc_rk4_block(y, 0.0, dt, per_rev, self.params.h_max, p, s, s, Y, 1e12,
+                                   True)
             if good < per_rev or not np.all(np.isfinite(y)):
                 raise DivergenceError(GearCouplingRotor.name, 0.0, "strobe integration")
             out[k] = y
@@ -468,8 +472,7 @@ class _Orbits:
             dt = 1e-5
             n = int(settle / dt)
             Y = np.empty((n, N_OUT))
-            good, _ = rk4_block_capped(gc_rhs, gc_out, gc_hcap, y, 0.0, dt, n,
-                                       self.params.h_max, p, s, s, Y, 1e12)
+            good, _ = gc_rk4_block(y, 0.0, dt, n, self.params.h_max, p, s, s, Y, 1e12, True)
             if good < n:
                 raise DivergenceError(GearCouplingRotor.name, good * dt, "settling for cycle")
             vy = Y[n // 2:, 3]
@@ -624,6 +627,10 @@ class GearCouplingRotor(_Orbits, DrivetrainModel):
                 speed0: float, speed1: float) -> Block:
         """Integrate one block: one call of the compiled, stability-capped RK4.
 
+        The kernel is :func:`~rotor_twin.models.gear_coupling_kernel.gc_rk4_block`, this
+        model's own RK4 with the state and stages in registers (bit-identical to the shared
+        ``rk4_block_capped(gc_rhs, gc_out, gc_hcap, ...)``, ~1.6x faster, numba-cached).
+
         Step choice (measured, see the model doc): the accuracy step ``h_max`` (default 25 µs:
         Ω h ≤ 0.05 at Ω_N, ω_S h ≈ 0.02; halving it changes a 1 s trajectory by < 1e-6 e_R on
         the limit cycle) while the coupling slides, capped step by step by :func:`gc_hcap`
@@ -642,9 +649,8 @@ class GearCouplingRotor(_Orbits, DrivetrainModel):
             raise ValueError(f"n_samples, dt: must be >= 1 and > 0 (got {n_samples}, {dt})")
         Y = np.empty((n_samples, N_OUT))
         y = np.array(state, dtype=np.float64)
-        good, steps = rk4_block_capped(gc_rhs, gc_out, gc_hcap, y, float(t0), float(dt),
-                                       int(n_samples), self.params.h_max, self._p,
-                                       float(speed0), float(speed1), Y, 1e12)
+        good, steps = gc_rk4_block(y, float(t0), float(dt), int(n_samples), self.params.h_max,
+                                   self._p, float(speed0), float(speed1), Y, 1e12, True)
         self.last_steps = int(steps)
         t = t0 + dt * np.arange(1, n_samples + 1)
         if good < n_samples:

@@ -1,0 +1,199 @@
+"""Gear-coupling-specific stability-capped RK4 block kernel (Brommundt 2004, eq. (1)).
+
+The same integrator as the shared :func:`rotor_twin.integrate.rk4_capped.rk4_block_capped`
+called with ``gc_rhs`` / ``gc_out`` / ``gc_hcap`` of :mod:`rotor_twin.models.gear_coupling_rotor`,
+written out for this model: the 5 SI states ``(x, y, x', y', Φ)`` and the four Runge–Kutta
+stages are scalar locals (the right-hand side is an ``inline="always"`` function returning a
+tuple), the parameters are read once per block, the step cap of ``gc_hcap`` is inlined and the
+13 output channels of ``gc_out`` are written straight into the output row. Every floating-point
+operation is the one of the generic path, in the same order (no ``fastmath``), so the two agree
+to the last bit (``tests/test_gear_coupling_kernel.py`` checks outputs and step counts). The
+generic kernel keeps the stages in small arrays, and every stage goes through memory; here they
+stay in registers, which is what brings the kernel to plain-C speed (``benchmarks/bench_c_rk4.py``,
+``docs/performance.md``). The kernel calls its right-hand side directly, so it is
+``cache=True``: no numba compilation in a new process once the cache exists.
+
+If eq. (1) changes in ``gear_coupling_rotor.py`` (``gc_rhs``, ``_friction_gain``, ``gc_hcap``,
+``gc_out``) it must change here too; the agreement test fails otherwise.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# indices of the packed parameter vector p of GearCouplingParams.packed (defined here, imported by
+# gear_coupling_rotor, so that the model and its kernel share one layout)
+_M, _MU, _EU, _DX, _DY, _G, _KX, _KY, _AX, _AY, _W, _F0, _VS, _AF, _HM, _CS = range(16)
+_NP = 16
+
+
+@njit(inline="always")
+def _gain(v, vs):  # pragma: no cover
+    """tanh(v/v*)/v with its v -> 0 limit 1/v* (as ``_friction_gain``)."""
+    z = v / vs
+    if z < 1e-4:
+        return (1.0 - z * z / 3.0) / vs
+    return math.tanh(z) / v
+
+
+@njit(inline="always")
+def _rhs(x, yy, xd, yd, phi, s, q):  # pragma: no cover
+    """Eq. (1) as ``gc_rhs``: returns (x'', y'') (x', y' are inputs, Φ' = s); q: see _consts."""
+    fu0, inv_m, dx, dy, G, kx, ky, ax, ay, W, F0, vs = q
+    w1 = xd + s * yy
+    w2 = yd - s * x
+    v = math.sqrt(w1 * w1 + w2 * w2)
+    c = F0 * _gain(v, vs)
+    fu = fu0 * s * s
+    ddx = (fu * math.cos(phi) - dx * xd - s * G * yd - kx * (x - ax) - c * w1) * inv_m
+    ddy = (fu * math.sin(phi) - W - dy * yd + s * G * xd - ky * (yy - ay) - c * w2) * inv_m
+    return ddx, ddy
+
+
+@njit(inline="always")
+def _step(x, yy, xd, yd, phi, k1c, k1d, h, sa, sm, se, q):  # pragma: no cover
+    """One classical RK4 step from (x, y, x', y', Φ), stage 1 (k1c, k1d) given (as rk4_block)."""
+    hh = 0.5 * h
+    k2a = xd + hh * k1c
+    k2b = yd + hh * k1d
+    k2c, k2d = _rhs(x + hh * xd, yy + hh * yd, k2a, k2b, phi + hh * sa, sm, q)
+    k3a = xd + hh * k2c
+    k3b = yd + hh * k2d
+    k3c, k3d = _rhs(x + hh * k2a, yy + hh * k2b, k3a, k3b, phi + hh * sm, sm, q)
+    k4a = xd + h * k3c
+    k4b = yd + h * k3d
+    k4c, k4d = _rhs(x + h * k3a, yy + h * k3b, k4a, k4b, phi + h * sm, se, q)
+    h6 = h / 6.0
+    return (x + h6 * (xd + 2.0 * k2a + 2.0 * k3a + k4a),
+            yy + h6 * (yd + 2.0 * k2b + 2.0 * k3b + k4b),
+            xd + h6 * (k1c + 2.0 * k2c + 2.0 * k3c + k4c),
+            yd + h6 * (k1d + 2.0 * k2d + 2.0 * k3d + k4d),
+            phi + h6 * (sa + 2.0 * sm + 2.0 * sm + se))
+
+
+@njit(inline="always")
+def _speed(t, t0, T, s0, s1, ramp):  # pragma: no cover
+    """Linear speed ramp over the block (as ``rk4_capped._speed``; T > 0 here).
+
+    At constant speed (``ramp`` False) the ramp formula gives s0 exactly; it is skipped.
+    """
+    if ramp:
+        return s0 + (s1 - s0) * (t - t0) / T
+    return s0
+
+
+@njit(cache=True)
+def gc_rk4_block(y, t0, dt, n_samples, h_max, p, s0, s1, Y, bound, capped):  # pragma: no cover
+    """Integrate ``n_samples`` outputs of spacing ``dt`` with RK4 steps ``min(h_max, h_cap)``.
+
+    With ``capped`` (what :meth:`GearCouplingRotor.advance` runs) this is
+    ``rk4_block_capped(gc_rhs, gc_out, gc_hcap, y, t0, dt, n_samples, h_max, p, s0, s1, Y,
+    bound)``, bit for bit: the step is ``min(h_max, h_cap/λ_loc, remaining)`` with λ_loc the
+    friction rate at the pessimistic slip velocity (``gc_hcap``), so samples land on
+    ``t0 + (i+1) dt``. Without ``capped`` it is the fixed-step ``rk4_block(gc_rhs, gc_out, y,
+    t0, dt, n_samples, substeps, p, s0, s1, Y, bound)`` with ``substeps = ceil(dt/h_max)``
+    equal steps per sample (no cap evaluated): stable only where the coupling never sticks;
+    ``benchmarks/bench_c_rk4.py`` runs it against the plain C RK4 with the C file's step.
+    ``y`` (5,) is advanced in place, row i of ``Y`` (n, 13) receives the outputs of
+    ``gc_out`` at ``t0 + (i+1) dt``, the speed ramps linearly from ``s0`` to ``s1`` over the
+    block. Returns ``(good, steps)``: the number of good samples (fewer than ``n_samples`` if
+    the state became non-finite or left ``|y_k| <= bound``) and the number of RK4 steps.
+    """
+    inv_m = 1.0 / p[_M]
+    fu0 = p[_EU] * p[_MU]
+    dx, dy, G = p[_DX], p[_DY], p[_G]
+    kx, ky, ax, ay, W = p[_KX], p[_KY], p[_AX], p[_AY], p[_W]
+    F0, vs, AF, HM, CS = p[_F0], p[_VS], p[_AF], p[_HM], p[_CS]
+    M = p[_M]
+    q = (fu0, inv_m, dx, dy, G, kx, ky, ax, ay, W, F0, vs)
+    lam_d = max(dx, dy) / M
+    ramp = s1 != s0
+    T = dt * n_samples
+    nsub = 1
+    if not capped:
+        nsub = max(1, int(math.ceil(dt / h_max * (1.0 - 1e-12))))
+    hf = dt / nsub
+    x, yy, xd, yd, phi = y[0], y[1], y[2], y[3], y[4]
+    steps = 0
+    good = n_samples
+    for i in range(n_samples):
+        te = t0 + (i + 1) * dt
+        stop = False
+        if capped:
+            t = t0 + i * dt
+            while True:
+                rem = te - t
+                if rem <= 1e-12 * dt:
+                    break
+                sa = _speed(t, t0, T, s0, s1, ramp)
+                k1c, k1d = _rhs(x, yy, xd, yd, phi, sa, q)
+                # gc_hcap: h_cap/λ_loc of the friction at v_eff = v - |dw/dt| h_max
+                w1 = xd + sa * yy
+                w2 = yd - sa * x
+                v = math.sqrt(w1 * w1 + w2 * w2)
+                a1 = k1c + sa * yd
+                a2 = k1d - sa * xd
+                v_eff = v - math.sqrt(a1 * a1 + a2 * a2) * HM
+                if v_eff < 0.0:
+                    v_eff = 0.0
+                z = v_eff / vs
+                th = math.tanh(z)
+                lam_par = (1.0 - th * th) / vs
+                lam_perp = _gain(v_eff, vs)
+                lam = F0 * max(lam_par, lam_perp) / M + lam_d
+                h = CS / lam
+                if h > h_max:
+                    h = h_max
+                if not h > 0.0:
+                    stop = True
+                    break
+                if h >= rem * (1.0 - 1e-9):
+                    h = rem
+                sm = _speed(t + 0.5 * h, t0, T, s0, s1, ramp)
+                se = _speed(t + h, t0, T, s0, s1, ramp)
+                x, yy, xd, yd, phi = _step(x, yy, xd, yd, phi, k1c, k1d, h, sa, sm, se, q)
+                t = t + h if h < rem else te
+                steps += 1
+        else:
+            for j in range(nsub):
+                t = t0 + (i * nsub + j) * hf
+                sa = _speed(t, t0, T, s0, s1, ramp)
+                sm = _speed(t + 0.5 * hf, t0, T, s0, s1, ramp)
+                se = _speed(t + hf, t0, T, s0, s1, ramp)
+                k1c, k1d = _rhs(x, yy, xd, yd, phi, sa, q)
+                x, yy, xd, yd, phi = _step(x, yy, xd, yd, phi, k1c, k1d, hf, sa, sm, se, q)
+            steps += nsub
+        if stop:
+            good = i
+            break
+        if not (np.isfinite(x) and np.isfinite(yy) and np.isfinite(xd) and np.isfinite(yd)
+                and np.isfinite(phi)):
+            good = i
+            break
+        if (abs(x) > bound or abs(yy) > bound or abs(xd) > bound or abs(yd) > bound
+                or abs(phi) > bound):
+            good = i
+            break
+        # gc_out at te
+        s = _speed(te, t0, T, s0, s1, ramp)
+        w1 = xd + s * yy
+        w2 = yd - s * x
+        v = math.sqrt(w1 * w1 + w2 * w2)
+        c = F0 * _gain(v, vs)
+        Y[i, 0] = x
+        Y[i, 1] = yy
+        Y[i, 2] = xd
+        Y[i, 3] = yd
+        Y[i, 4] = -kx * (x - ax) - dx * xd
+        Y[i, 5] = -ky * (yy - ay) - dy * yd
+        Y[i, 6] = -c * w1
+        Y[i, 7] = -c * w2
+        Y[i, 8] = v
+        Y[i, 9] = phi
+        Y[i, 10] = s
+        Y[i, 11] = c * v * v
+        Y[i, 12] = math.sqrt(x * x + yy * yy) * AF
+    y[0], y[1], y[2], y[3], y[4] = x, yy, xd, yd, phi
+    return good, steps
