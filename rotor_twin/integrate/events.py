@@ -159,12 +159,13 @@ def first_exit(x0, d0, x1, d1, level, sgn):  # pragma: no cover
     its critical points into monotone pieces, which are searched in order by bisection, so an
     excursion that leaves and re-enters within one step (grazing) is found too.
     """
-    # critical points: X'(θ) = a θ² + b θ + c
+    # critical points: X'(θ) = a θ² + b θ + c; the piece ends 0 <= r1 < r2 <= 1 in scalars
+    # (no array: this runs at every step that may cross an edge)
     a = 6.0 * x0 + 3.0 * d0 - 6.0 * x1 + 3.0 * d1
     b = -6.0 * x0 - 4.0 * d0 + 6.0 * x1 - 2.0 * d1
     c = d0
-    cr = np.empty(4)
-    cr[0] = 0.0
+    cr1 = 1.0
+    cr2 = 1.0
     n = 1
     if abs(a) > 1e-300:
         disc = b * b - 4.0 * a * c
@@ -175,21 +176,30 @@ def first_exit(x0, d0, x1, d1, level, sgn):  # pragma: no cover
             if r1 > r2:
                 r1, r2 = r2, r1
             if 0.0 < r1 < 1.0:
-                cr[n] = r1
+                cr1 = r1
                 n += 1
             if 0.0 < r2 < 1.0:
-                cr[n] = r2
+                if n == 1:
+                    cr1 = r2
+                else:
+                    cr2 = r2
                 n += 1
     elif abs(b) > 1e-300:
         r1 = -c / b
         if 0.0 < r1 < 1.0:
-            cr[n] = r1
+            cr1 = r1
             n += 1
-    cr[n] = 1.0
-    n += 1
-    for i in range(n - 1):
-        ta = cr[i]
-        tb = cr[i + 1]
+    # pieces [0, cr1], [cr1, cr2], [cr2, 1] of which the first n are real (cr = 1 beyond)
+    for i in range(n):
+        if i == 0:
+            ta = 0.0
+            tb = cr1
+        elif i == 1:
+            ta = cr1
+            tb = cr2
+        else:
+            ta = cr2
+            tb = 1.0
         ga = sgn * (_hermite(x0, d0, x1, d1, ta) - level)
         gb = sgn * (_hermite(x0, d0, x1, d1, tb) - level)
         if ga > 0.0:

@@ -34,7 +34,8 @@ import numpy as np
 from numba import njit
 
 from rotor_twin.config import param
-from rotor_twin.integrate.events import rkb5_event_benettin, rkb5_event_block
+from rotor_twin.integrate.events import (_C2, _C3, _C4, _C5, _MAX_EVENTS_PER_STEP, first_exit,
+                                         rkb5_event_benettin)
 from rotor_twin.models.base import Block, Channel, DivergenceError, DrivetrainModel, Shaft
 from rotor_twin.models.piecewise import backlash, backlash_piece, backlash_region
 
@@ -345,15 +346,280 @@ def gp_out(t, y, s, p, row):  # pragma: no cover
     row[18] = s * wn
 
 
-@njit(cache=False)  # takes functions: not cacheable across processes
-def _strobe_block(rhs, out, y, p, omega, n_periods, n_per, substeps, pos, vel, lo, hi,
-                  P):  # pragma: no cover
+# ------------------------------------------------------------------ model-specific block kernel
+# The event-locating RKB5 of ``rotor_twin.integrate.events`` specialised to this model, with the
+# state, the six stages and the contact regions in scalar locals (issue #7, docs/performance.md:
+# the generic kernel keeps them in small arrays and pays a store/load round trip per stage).
+# Operation for operation the arithmetic of ``rkb5_event_block(gp_rhs, gp_out, ..., locate=True)``,
+# so both give the same results to round-off (tests/test_gear_pair_kernel.py); the one saving in
+# the algorithm is that the trial step is not recomputed when an edge may have been crossed.
+
+
+@njit(inline="always")
+def _gp_f(x0, x1, x2, v0, v1, v2, phi, sn, s, md, mp, mr, c, fo):  # pragma: no cover
+    """:func:`gp_rhs` on scalars for the piece (md, mp, mr); ``c`` = p[:18], ``fo``: F_o != 0.
+
+    ``sn`` = sin(φ + ψ_i), computed by the caller (shared by stages at the same phase).
+
+    With F_o = 0 the load-fluctuation term F_o sin(φ + ψ_o) is a signed zero and is skipped
+    (adding ±0 changes no non-zero sum).
+    """
+    (k11, k22, k13, k23, z11, z22, z33, fi, fd_, fp_, fro, fo_, psi_i, psi_o, bd, bp, br,
+     m32) = c
+    fd = backlash_piece(x0, bd, md)
+    fp = backlash_piece(x1, bp, mp)
+    fr = backlash_piece(x2, br, mr)
+    exc = -fi * s * s * sn
+    if fo:
+        exc = exc + fo_ * math.sin(phi + psi_o)
+    ad = -fd_ - 2.0 * z11 * v0 - 2.0 * k13 * z33 * v2 - k11 * fd - k13 * fr
+    ap = fp_ - 2.0 * z22 * v1 + 2.0 * k23 * z33 * v2 - k22 * fp + k23 * fr
+    return v0, v1, v2, ad, ap, fro + exc - 2.0 * z33 * v2 - fr + ad - m32 * ap, s
+
+
+@njit(inline="always")
+def _gp_step(y, h, sa, sdot, md, mp, mr, c, fo):  # pragma: no cover
+    """One RKB5 step (paper eqs. 15-16) of the frozen piece on the 7-tuple ``y``; returns y(t+h)."""
+    y0, y1, y2, y3, y4, y5, y6 = y
+    psi = c[12]
+    a0, a1, a2, a3, a4, a5, a6 = _gp_f(y0, y1, y2, y3, y4, y5, y6, math.sin(y6 + psi), sa, md,
+                                       mp, mr, c, fo)
+    hq = h * 0.25
+    he = h * 0.125
+    u0 = y0 + hq * a0
+    u1 = y1 + hq * a1
+    u2 = y2 + hq * a2
+    u3 = y3 + hq * a3
+    u4 = y4 + hq * a4
+    u5 = y5 + hq * a5
+    u6 = y6 + hq * a6
+    sn2 = math.sin(u6 + psi)
+    ph2 = u6
+    b0, b1, b2, b3, b4, b5, b6 = _gp_f(
+        u0, u1, u2, u3, u4, u5, u6, sn2, sa + sdot * _C2 * h, md, mp, mr, c, fo)
+    u0 = y0 + he * (a0 + b0)
+    u1 = y1 + he * (a1 + b1)
+    u2 = y2 + he * (a2 + b2)
+    u3 = y3 + he * (a3 + b3)
+    u4 = y4 + he * (a4 + b4)
+    u5 = y5 + he * (a5 + b5)
+    u6 = y6 + he * (a6 + b6)
+    sn = sn2 if u6 == ph2 else math.sin(u6 + psi)  # equal for a constant speed
+    c0, c1, c2, c3, c4, c5, c6 = _gp_f(
+        u0, u1, u2, u3, u4, u5, u6, sn, sa + sdot * _C3 * h, md, mp, mr, c, fo)
+    u0 = y0 + h * (c0 - 0.5 * b0)
+    u1 = y1 + h * (c1 - 0.5 * b1)
+    u2 = y2 + h * (c2 - 0.5 * b2)
+    u3 = y3 + h * (c3 - 0.5 * b3)
+    u4 = y4 + h * (c4 - 0.5 * b4)
+    u5 = y5 + h * (c5 - 0.5 * b5)
+    u6 = y6 + h * (c6 - 0.5 * b6)
+    d0, d1, d2, d3, d4, d5, d6 = _gp_f(
+        u0, u1, u2, u3, u4, u5, u6, math.sin(u6 + psi), sa + sdot * _C4 * h, md, mp, mr, c, fo)
+    u0 = y0 + h * (3.0 * a0 + 9.0 * d0) / 16.0
+    u1 = y1 + h * (3.0 * a1 + 9.0 * d1) / 16.0
+    u2 = y2 + h * (3.0 * a2 + 9.0 * d2) / 16.0
+    u3 = y3 + h * (3.0 * a3 + 9.0 * d3) / 16.0
+    u4 = y4 + h * (3.0 * a4 + 9.0 * d4) / 16.0
+    u5 = y5 + h * (3.0 * a5 + 9.0 * d5) / 16.0
+    u6 = y6 + h * (3.0 * a6 + 9.0 * d6) / 16.0
+    e0, e1, e2, e3, e4, e5, e6 = _gp_f(
+        u0, u1, u2, u3, u4, u5, u6, math.sin(u6 + psi), sa + sdot * _C5 * h, md, mp, mr, c, fo)
+    u0 = y0 + h * (-3.0 * a0 + 2.0 * b0 + 12.0 * (c0 - d0) + 8.0 * e0) / 7.0
+    u1 = y1 + h * (-3.0 * a1 + 2.0 * b1 + 12.0 * (c1 - d1) + 8.0 * e1) / 7.0
+    u2 = y2 + h * (-3.0 * a2 + 2.0 * b2 + 12.0 * (c2 - d2) + 8.0 * e2) / 7.0
+    u3 = y3 + h * (-3.0 * a3 + 2.0 * b3 + 12.0 * (c3 - d3) + 8.0 * e3) / 7.0
+    u4 = y4 + h * (-3.0 * a4 + 2.0 * b4 + 12.0 * (c4 - d4) + 8.0 * e4) / 7.0
+    u5 = y5 + h * (-3.0 * a5 + 2.0 * b5 + 12.0 * (c5 - d5) + 8.0 * e5) / 7.0
+    u6 = y6 + h * (-3.0 * a6 + 2.0 * b6 + 12.0 * (c6 - d6) + 8.0 * e6) / 7.0
+    f0, f1, f2, f3, f4, f5, f6 = _gp_f(
+        u0, u1, u2, u3, u4, u5, u6, math.sin(u6 + psi), sa + sdot * h, md, mp, mr, c, fo)
+    return (y0 + h * (7.0 * (a0 + f0) + 32.0 * (c0 + e0) + 12.0 * d0) / 90.0,
+            y1 + h * (7.0 * (a1 + f1) + 32.0 * (c1 + e1) + 12.0 * d1) / 90.0,
+            y2 + h * (7.0 * (a2 + f2) + 32.0 * (c2 + e2) + 12.0 * d2) / 90.0,
+            y3 + h * (7.0 * (a3 + f3) + 32.0 * (c3 + e3) + 12.0 * d3) / 90.0,
+            y4 + h * (7.0 * (a4 + f4) + 32.0 * (c4 + e4) + 12.0 * d4) / 90.0,
+            y5 + h * (7.0 * (a5 + f5) + 32.0 * (c5 + e5) + 12.0 * d5) / 90.0,
+            y6 + h * (7.0 * (a6 + f6) + 32.0 * (c6 + e6) + 12.0 * d6) / 90.0)
+
+
+@njit(cache=True)
+def _gp_may_exit(y, yn, h, md, mp, mr, bd, bp, br):  # pragma: no cover
+    """``events._may_exit`` on tuples: can a switching position have left its region?"""
+    for j in range(3):
+        if j == 0:
+            x0, x1, v0, v1, mj, hi = y[0], yn[0], y[3], yn[3], md, bd
+        elif j == 1:
+            x0, x1, v0, v1, mj, hi = y[1], yn[1], y[4], yn[4], mp, bp
+        else:
+            x0, x1, v0, v1, mj, hi = y[2], yn[2], y[5], yn[5], mr, br
+        lo = -hi
+        r = 0.15 * h * (abs(v0) + abs(v1))
+        if mj == 0:
+            if max(x0, x1) + r > hi or min(x0, x1) - r < lo:
+                return True
+        elif mj > 0:
+            if min(x0, x1) - r <= hi:
+                return True
+        elif max(x0, x1) + r >= lo:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _gp_earliest(y, yn, h, md, mp, mr, bd, bp, br):  # pragma: no cover
+    """``events._earliest_exit`` on tuples: (θ, j, level, sgn) of the earliest exit, θ = -1."""
+    best = 2.0
+    bj = -1
+    blev = 0.0
+    bsgn = 0.0
+    for j in range(3):
+        if j == 0:
+            x0, x1, v0, v1, m, hi = y[0], yn[0], y[3], yn[3], md, bd
+        elif j == 1:
+            x0, x1, v0, v1, m, hi = y[1], yn[1], y[4], yn[4], mp, bp
+        else:
+            x0, x1, v0, v1, m, hi = y[2], yn[2], y[5], yn[5], mr, br
+        lo = -hi
+        d0 = h * v0
+        d1 = h * v1
+        if m == 0:
+            th = first_exit(x0, d0, x1, d1, hi, 1.0)
+            if 0.0 <= th < best:
+                best, bj, blev, bsgn = th, j, hi, 1.0
+            th = first_exit(x0, d0, x1, d1, lo, -1.0)
+            if 0.0 <= th < best:
+                best, bj, blev, bsgn = th, j, lo, -1.0
+        elif m > 0:
+            th = first_exit(x0, d0, x1, d1, hi, -1.0)
+            if 0.0 <= th < best:
+                best, bj, blev, bsgn = th, j, hi, -1.0
+        else:
+            th = first_exit(x0, d0, x1, d1, lo, 1.0)
+            if 0.0 <= th < best:
+                best, bj, blev, bsgn = th, j, lo, 1.0
+    if bj < 0:
+        return -1.0, -1, 0.0, 0.0
+    return best, bj, blev, bsgn
+
+
+@njit(cache=True)
+def _gp_switch(md, mp, mr, j, sgn):  # pragma: no cover
+    """``events._switch`` on the scalar regions: enter the contact by sgn, or leave it."""
+    if j == 0:
+        md = (1 if sgn > 0.0 else -1) if md == 0 else 0
+    elif j == 1:
+        mp = (1 if sgn > 0.0 else -1) if mp == 0 else 0
+    else:
+        mr = (1 if sgn > 0.0 else -1) if mr == 0 else 0
+    return md, mp, mr
+
+
+@njit(cache=True)
+def _gp_events(y, yn, h, sa, sdot, md, mp, mr, c, fo):  # pragma: no cover
+    """``events._advance_state`` on tuples: finish the step of length h locating every edge.
+
+    ``yn`` is the trial step already taken from ``y`` over ``h`` (the generic code recomputes
+    it; same numbers). Returns (state, md, mp, mr, number of located crossings).
+    """
+    bd = c[14]
+    bp = c[15]
+    br = c[16]
+    rem = h
+    sc = sa
+    events = 0
+    first = True
+    while rem > 0.0:
+        if not first:
+            yn = _gp_step(y, rem, sc, sdot, md, mp, mr, c, fo)
+        first = False
+        th, j, lev, sgn = _gp_earliest(y, yn, rem, md, mp, mr, bd, bp, br)
+        if th < 0.0 or events >= _MAX_EVENTS_PER_STEP:
+            y = yn
+            if events >= _MAX_EVENTS_PER_STEP:
+                md = backlash_region(y[0], bd)
+                mp = backlash_region(y[1], bp)
+                mr = backlash_region(y[2], br)
+            break
+        events += 1
+        if th * rem <= 1e-13 * h:
+            md, mp, mr = _gp_switch(md, mp, mr, j, sgn)  # on the edge and leaving: no motion
+            continue
+        # Newton on the frozen-piece step (events._newton_edge)
+        tol = 1e-13 * (1.0 + abs(lev))
+        for _ in range(5):
+            yn = _gp_step(y, th * rem, sc, sdot, md, mp, mr, c, fo)
+            g = yn[j] - lev
+            if abs(g) <= tol:
+                break
+            dg = rem * yn[3 + j]
+            if dg == 0.0:
+                break
+            thn = th - g / dg
+            if thn <= 0.0 or thn > 1.0:
+                break
+            th = thn
+        y = yn
+        md, mp, mr = _gp_switch(md, mp, mr, j, sgn)
+        dt_done = th * rem
+        sc += sdot * dt_done
+        rem -= dt_done
+        if rem <= 1e-13 * h:
+            break
+    return y, md, mp, mr, events
+
+
+@njit(cache=True)
+def gp_rkb5_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y):  # pragma: no cover
+    """Event-locating RKB5 block of this model: the results of ``rkb5_event_block`` (locate).
+
+    Integrates ``n_samples`` samples of spacing ``dt`` (dimensionless time) with ``substeps``
+    steps each, the speed ω ramping linearly from ``s0`` to ``s1`` over the block; every
+    clearance-edge crossing is located (module ``rotor_twin.integrate.events``). ``y`` is
+    updated in place once per sample, row ``i`` of ``Y`` gets :func:`gp_out` at
+    ``t0 + (i+1) dt``. Returns ``(good, events)`` like the generic kernel.
+    """
+    c = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12],
+         p[13], p[14], p[15], p[16], p[17])
+    fo = p[_FO] != 0.0
+    bd = p[_BD]
+    bp = p[_BP]
+    br = p[_BR]
+    h = dt / substeps
+    T = dt * n_samples
+    sdot = (s1 - s0) / T if T > 0.0 else 0.0
+    st = (y[0], y[1], y[2], y[3], y[4], y[5], y[6])
+    md = backlash_region(st[0], bd)
+    mp = backlash_region(st[1], bp)
+    mr = backlash_region(st[2], br)
+    events = 0
+    for i in range(n_samples):
+        for k in range(substeps):
+            tau = (i * substeps + k) * h
+            sa = s0 + sdot * tau
+            yn = _gp_step(st, h, sa, sdot, md, mp, mr, c, fo)
+            if _gp_may_exit(st, yn, h, md, mp, mr, bd, bp, br):
+                st, md, mp, mr, ev = _gp_events(st, yn, h, sa, sdot, md, mp, mr, c, fo)
+                events += ev
+            else:
+                st = yn
+        for q in range(7):
+            y[q] = st[q]
+        for q in range(7):
+            if not np.isfinite(y[q]) or abs(y[q]) > _BOUND:
+                return i, events
+        te = t0 + (i + 1) * dt
+        gp_out(te, y, s0 + sdot * (i + 1) * dt, p, Y[i])
+    return n_samples, events
+
+
+@njit(cache=True)
+def _strobe_block(y, p, omega, n_periods, n_per, substeps, P):  # pragma: no cover
     """Advance ``n_periods`` excitation periods storing the state at every period end in ``P``."""
     T = 2.0 * math.pi / omega
     Y = np.empty((n_per, N_OUT))
     for k in range(n_periods):
-        good, _ = rkb5_event_block(rhs, out, y, pos, vel, lo, hi, 0.0, T / n_per, n_per, substeps,
-                                   p, omega, omega, Y, _BOUND, True)
+        good, _ = gp_rkb5_block(y, 0.0, T / n_per, n_per, substeps, p, omega, omega, Y)
         if good < n_per:
             return k
         for q in range(y.shape[0]):
@@ -478,6 +744,9 @@ class GearPair(DrivetrainModel):
                 speed0: float, speed1: float) -> Block:
         """Integrate one block with the event-locating RKB5 (one compiled call).
 
+        The model's own kernel ``gp_rkb5_block`` (scalar state, cached compilation) gives the
+        results of the generic ``rkb5_event_block(gp_rhs, gp_out, ...)`` to round-off.
+
         The speed (pinion, rad/s) ramps linearly from ``speed0`` to ``speed1``; internally
         ω = z_d Ω_d/ω_n and t = ω_n t̄. The step (``substeps`` per sample) keeps at least
         ``steps_per_mesh`` steps per mesh period at the larger of the two speeds; every crossing
@@ -494,9 +763,7 @@ class GearPair(DrivetrainModel):
         wn = self.params.omega_n
         sub = self.substeps(dt, max(abs(speed0), abs(speed1)))
         w0, w1 = self.speed_to_omega(speed0), self.speed_to_omega(speed1)
-        good, _ = rkb5_event_block(gp_rhs, gp_out, state, _POS, _VEL, self._lo, self._hi,
-                                   t0 * wn, dt * wn, n_samples, sub, self._p, w0, w1, Y, _BOUND,
-                                   True)
+        good, _ = gp_rkb5_block(state, t0 * wn, dt * wn, n_samples, sub, self._p, w0, w1, Y)
         t = t0 + dt * np.arange(1, n_samples + 1)
         if good < n_samples or not np.all(np.abs(state[:6]) < _X_MAX):
             tb = float(t[min(good, n_samples - 1)])
@@ -517,8 +784,8 @@ class GearPair(DrivetrainModel):
         if substeps is None:
             substeps = max(1, int(math.ceil(self.params.steps_per_mesh / n_per)))
         P = np.empty((n_periods, N_STATE))
-        done = _strobe_block(gp_rhs, gp_out, state, self._p, float(omega), int(n_periods),
-                             int(n_per), int(substeps), _POS, _VEL, self._lo, self._hi, P)
+        done = _strobe_block(state, self._p, float(omega), int(n_periods), int(n_per),
+                             int(substeps), P)
         if done < n_periods or not np.all(np.isfinite(P)):
             raise DivergenceError(self.name, 0.0, f"diverged after {done} excitation periods")
         return P
