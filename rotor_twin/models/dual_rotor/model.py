@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from rotor_twin.integrate.rk4 import benettin, rk4_block
+from rotor_twin.integrate.rk4 import benettin
 from rotor_twin.models.base import Block, Channel, DivergenceError, DrivetrainModel, Shaft
 from rotor_twin.models.dual_rotor import layout as L
 from rotor_twin.models.dual_rotor.bearing import cage_speed_ratio, hertz_force_numpy
@@ -27,7 +27,9 @@ from rotor_twin.models.dual_rotor.linear import (StaticEquilibrium, WhirlModes, 
                                                  static_equilibrium, whirl_modes)
 from rotor_twin.models.dual_rotor.params import DualRotorParams
 from rotor_twin.models.dual_rotor.reduction import ReducedBasis, reduce
-from rotor_twin.models.dual_rotor.rhs import H_ACC, dr_jac, dr_out, dr_rhs, pack
+from rotor_twin.models.dual_rotor.kernel import KernelData, dr_block
+from rotor_twin.models.dual_rotor.kernel import build as build_kernel
+from rotor_twin.models.dual_rotor.rhs import H_ACC, dr_jac, dr_rhs, pack
 
 
 @dataclass(frozen=True)
@@ -89,6 +91,10 @@ class DualRotor(DrivetrainModel):
                        Phi.T @ self.e_LPx, Phi.T @ self.e_LPy, Phi.T @ self.e_HPx,
                        Phi.T @ self.e_HPy, T, R)
         self._n_lin = R.shape[0]
+        self._kd: KernelData = build_kernel(
+            r, P.lam, self.cage_ratio, P.U_LP, P.phi_LP, P.U_HP, P.phi_HP, P.Cb, P.n_exp,
+            P.delta0, P.Nb, b.K, b.C, b.G_L, b.G_H, Phi.T @ self.f_g,
+            Phi.T @ self.e_LPx, Phi.T @ self.e_LPy, Phi.T @ self.e_HPx, Phi.T @ self.e_HPy, T, R)
 
     # ------------------------------------------------------------------ helpers
     def _unit(self, node: int, w: int) -> np.ndarray:
@@ -203,9 +209,11 @@ class DualRotor(DrivetrainModel):
 
     def advance(self, state: np.ndarray, t0: float, n_samples: int, dt: float,
                 speed0: float, speed1: float) -> Block:
-        """Integrate one block with the shared compiled RK4 (:meth:`substeps` steps per sample).
+        """Integrate one block with the model's compiled RK4 (:meth:`substeps` steps per sample).
 
-        The angular acceleration s' = (speed1 − speed0)/(n dt) of the block enters the
+        :func:`.kernel.dr_block` takes the same RK4 steps as the shared ``rk4_block`` driving
+        :func:`.rhs.dr_rhs` and reproduces it to round-off, about 4x faster (fused, vectorised
+        matrix products; see :mod:`.kernel`). The angular acceleration s' = (speed1 − speed0)/(n dt) of the block enters the
         tangential unbalance term. Raises :class:`DivergenceError` on non-finite states or
         when |Δ| of the inter-shaft bearing exceeds ``x_max``.
         """
@@ -213,12 +221,13 @@ class DualRotor(DrivetrainModel):
             raise ValueError(f"state: must have shape ({self.n_state},) (got {state.shape})")
         if n_samples < 1 or not dt > 0:
             raise ValueError(f"n_samples, dt: must be >= 1 and > 0 (got {n_samples}, {dt})")
-        p = self._p.copy()
-        p[H_ACC] = (speed1 - speed0) / (n_samples * dt)
+        acc = (speed1 - speed0) / (n_samples * dt)
         Y = np.empty((n_samples, len(self._channels)))
         y = np.ascontiguousarray(state, dtype=np.float64)
-        good = rk4_block(dr_rhs, dr_out, y, float(t0), float(dt), int(n_samples),
-                         self.substeps(dt), p, float(speed0), float(speed1), Y, 1e6)
+        k = self._kd
+        good = dr_block(y, float(t0), float(dt), int(n_samples), self.substeps(dt), float(speed0),
+                        float(speed1), float(acc), k.sc, k.CT, k.GLT, k.GHT, k.M0, k.Tm,
+                        k.Rt, k.i_q_end, k.i_v_begin, k.perm, Y, 1e6)
         t = t0 + dt * np.arange(1, n_samples + 1)
         if good < n_samples:
             raise DivergenceError(self.name, float(t[good]), "non-finite state")

@@ -1,0 +1,314 @@
+"""Dedicated compiled RK4 block integrator of the reduced dual rotor (issue #7).
+
+Same equations, same RK4 steps and the same speed interpolation as the shared
+:func:`rotor_twin.integrate.rk4.rk4_block` driving :func:`.rhs.dr_rhs` / :func:`.rhs.dr_out`
+(the module docstring of :mod:`.rhs` gives the reduced Eq. (1)); only the arithmetic is
+reorganised, so the two agree to round-off (``tests/test_dual_rotor_kernel.py``):
+
+* **Damping and gyroscopics.** D(s) = C + s G_L + ω₂ G_H (built element by element exactly as
+  in ``dr_rhs``) is rebuilt only when the stage speed changes: once per block at constant
+  speed, per stage on a ramp (instead of three matrices read per product).
+* **One fused product.** q'' = M x with x = (q, q', 1, f_Lx, f_Ly, f_Hx, f_Hy, F_x, F_y) and
+  M = [−K; −D; Φᵀf_g; u_Lx; u_Ly; u_Hx; u_Hy; −T₀; −T₁] stored transposed (one contiguous
+  row per entry of x, zero padded), accumulated four entries of x at a time over all r rows:
+  the compiler vectorises this loop without reassociating any sum (no ``fastmath``).
+  (Not used: Φᵀ K Φ = diag(ω_r²) − k_ref TᵀT would replace the stiffness product by r
+  products, but the ~1e-13 max|K| off-diagonal residual of the Rayleigh–Ritz step is a
+  ~1e-10 relative perturbation of the lowest modes: outside round-off of the old path.)
+* **Outputs.** The rows R of the linear channels are reordered (displacement only, both,
+  velocity only) and stored transposed, so the displacement columns update only the first
+  rows and the velocity columns only the last ones (zero blocks skipped).
+* **Bearing.** cos/sin(2π/N_b) of the ball loop are computed once per block, and
+  δ^1.5 = δ √δ when n = 3/2 (a correctly rounded square root instead of ``pow``).
+* The kernel calls its right-hand side directly (not through a function argument), so it is
+  ``cache=True``: no per-process compilation.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+#: padding of the vectorised dimensions (one AVX2 vector is 4 doubles, the loop body 8)
+PAD = 8
+#: entries of x after q' (1, four unbalance components, two bearing terms, one zero pad)
+N_FORCE = 8
+
+# slots of the scalar vector ``sc``
+S_LAM, S_CAGE, S_UL, S_PL, S_UH, S_PH, S_CB, S_N, S_D0, S_NB, S_CD, S_SD, S_N15 = range(13)
+N_SC = 13
+
+
+def _pad(n: int, k: int) -> int:
+    return -(-n // k) * k
+
+
+@dataclass(frozen=True)
+class KernelData:
+    """Arrays of :func:`dr_block` (see the module docstring), built once per model."""
+
+    sc: np.ndarray     # scalars (slots S_*)
+    CT: np.ndarray     # (r, rp) Cᵀ
+    GLT: np.ndarray    # (r, rp) G_Lᵀ
+    GHT: np.ndarray    # (r, rp) G_Hᵀ
+    M0: np.ndarray     # (rq + N_FORCE, rp) the stacked matrix with a zero D block
+    Tm: np.ndarray     # (2, r) T = BᵀΦ
+    Rt: np.ndarray     # (2 rq, nlp) output rows, reordered, transposed
+    i_q_end: int       # displacement columns update output slots [0, i_q_end)
+    i_v_begin: int     # velocity columns update output slots [i_v_begin, nlp)
+    perm: np.ndarray   # (n_lin,) output slot j is channel perm[j]
+
+
+def build(r: int, lam: float, cage: float, U_LP: float, phi_LP: float, U_HP: float,
+          phi_HP: float, Cb: float, n_exp: float, delta0: float, Nb: int,
+          K: np.ndarray, C: np.ndarray, GL: np.ndarray, GH: np.ndarray, fg: np.ndarray,
+          uLx: np.ndarray, uLy: np.ndarray, uHx: np.ndarray, uHy: np.ndarray, T: np.ndarray,
+          R: np.ndarray) -> KernelData:
+    """Kernel arrays from the reduced matrices (the arguments of :func:`.rhs.pack`)."""
+    rp = _pad(r, PAD)
+    rq = _pad(r, 4)
+
+    def tr(A):
+        out = np.zeros((r, rp))
+        out[:, :r] = A.T
+        return out
+
+    M0 = np.zeros((2 * rq + N_FORCE, rp))
+    M0[:r, :r] = -K.T
+    # rows 2rq: fg (x = 1), 2rq+1..2rq+4: unbalance, 2rq+5, 2rq+6: −T0, −T1, 2rq+7: zero
+    M0[2 * rq:2 * rq + 7, :r] = np.vstack([fg, uLx, uLy, uHx, uHy, -T[0], -T[1]])
+    # outputs
+    n = R.shape[0]
+    has_q = np.any(R[:, :r] != 0.0, axis=1)
+    has_v = np.any(R[:, r:] != 0.0, axis=1)
+    group = np.where(has_q & ~has_v, 0, np.where(has_q & has_v, 1, 2))
+    perm = np.lexsort((np.arange(n), group)).astype(np.int64)
+    nlp = _pad(n, PAD)
+    Rt = np.zeros((2 * rq, nlp))
+    Rt[:r, :n] = R[perm, :r].T
+    Rt[rq:rq + r, :n] = R[perm, r:].T
+    n0 = int(np.sum(group == 0))
+    n01 = int(np.sum(group <= 1))
+    i_q_end = min(_pad(n01, PAD), nlp)
+    i_v_begin = (n0 // PAD) * PAD
+    sc = np.zeros(N_SC)
+    sc[S_LAM], sc[S_CAGE] = lam, cage
+    sc[S_UL], sc[S_PL], sc[S_UH], sc[S_PH] = U_LP, phi_LP, U_HP, phi_HP
+    sc[S_CB], sc[S_N], sc[S_D0], sc[S_NB] = Cb, n_exp, delta0, Nb
+    dth = 2.0 * math.pi / Nb
+    sc[S_CD], sc[S_SD] = math.cos(dth), math.sin(dth)
+    sc[S_N15] = 1.0 if n_exp == 1.5 else 0.0
+    c = np.ascontiguousarray
+    return KernelData(sc=sc, CT=tr(C), GLT=tr(GL), GHT=tr(GH), M0=M0, Tm=c(T, float),
+                      Rt=Rt, i_q_end=i_q_end, i_v_begin=i_v_begin, perm=perm)
+
+
+@njit(cache=True, inline="always")
+def _hertz(dx, dyy, theta_c, sc):  # pragma: no cover
+    """(F_x, F_y, balls in contact): :func:`.bearing.hertz_force` with precomputed rotation."""
+    Cb = sc[S_CB]
+    n_exp = sc[S_N]
+    delta0 = sc[S_D0]
+    Nb = int(sc[S_NB])
+    cd = sc[S_CD]
+    sd = sc[S_SD]
+    n15 = sc[S_N15] != 0.0
+    fx = 0.0
+    fy = 0.0
+    nc = 0
+    c = math.cos(theta_c)
+    s = math.sin(theta_c)
+    for j in range(Nb):
+        if j > 0:
+            c, s = c * cd - s * sd, s * cd + c * sd
+        d = dx * c + dyy * s - delta0
+        if d > 0.0:
+            if n15:
+                f = Cb * (d * math.sqrt(d))
+            else:
+                f = Cb * d**n_exp
+            fx += f * c
+            fy += f * s
+            nc += 1
+    return fx, fy, nc
+
+
+@njit(cache=True, inline="always")
+def _accumulate(M, x, a, q0, q1, i0):  # pragma: no cover
+    """a[i] += Σ_{q0 ≤ q < q1} M[q, i0 + i] x[q] for i < len(a), four q at a time.
+
+    ``a`` is a view starting at row i0 and every inner loop starts at 0 (numba then knows
+    the index is non-negative and the loop vectorises); (q1 − q0) % 4 == 0.
+    """
+    n = a.shape[0]
+    i1 = i0 + n
+    for q in range(q0, q1, 4):
+        x0 = x[q]
+        x1 = x[q + 1]
+        x2 = x[q + 2]
+        x3 = x[q + 3]
+        m0 = M[q, i0:i1]
+        m1 = M[q + 1, i0:i1]
+        m2 = M[q + 2, i0:i1]
+        m3 = M[q + 3, i0:i1]
+        for i in range(n):
+            a[i] += (m0[i] * x0 + m1[i] * x1) + (m2[i] * x2 + m3[i] * x3)
+
+
+@njit(cache=True, inline="always")
+def _build_damping(M, CT, GLT, GHT, s, w2, r, rq, rp):  # pragma: no cover
+    """M[rq + k, i] = −(C + s G_L + ω₂ G_H)[i, k] (the element formula of ``dr_rhs``)."""
+    for k in range(r):
+        Mk = M[rq + k]
+        ck = CT[k]
+        gl = GLT[k]
+        gh = GHT[k]
+        for i in range(rp):
+            Mk[i] = -(ck[i] + s * gl[i] + w2 * gh[i])
+
+
+@njit(cache=True, inline="always")
+def _stage(y, s, acc, sc, M, Tm, x, a, k, r, rq, rp):  # pragma: no cover
+    """k = f(y) for the speed s and angular acceleration acc; M's damping block is D(s)."""
+    lam = sc[S_LAM]
+    w2 = lam * s
+    dx = 0.0
+    dyy = 0.0
+    for i in range(r):
+        dx += Tm[0, i] * y[i]
+        dyy += Tm[1, i] * y[i]
+    Fx, Fy, _ = _hertz(dx, dyy, y[2 * r + 2], sc)
+    a1 = y[2 * r] + sc[S_PL]
+    c1 = math.cos(a1)
+    s1 = math.sin(a1)
+    UL = sc[S_UL]
+    a2 = y[2 * r + 1] + sc[S_PH]
+    c2 = math.cos(a2)
+    s2 = math.sin(a2)
+    UH = sc[S_UH]
+    acch = lam * acc
+    q = y[:r]
+    v = y[r:2 * r]
+    for i in range(r):
+        x[i] = q[i]
+        x[rq + i] = v[i]
+    for i in range(rp):
+        a[i] = 0.0
+    xf = x[2 * rq:]
+    xf[0] = 1.0
+    xf[1] = UL * (s * s * c1 - acc * s1)
+    xf[2] = UL * (s * s * s1 + acc * c1)
+    xf[3] = UH * (w2 * w2 * c2 - acch * s2)
+    xf[4] = UH * (w2 * w2 * s2 + acch * c2)
+    xf[5] = Fx
+    xf[6] = Fy
+    _accumulate(M, x, a, 0, 2 * rq + N_FORCE, 0)
+    for i in range(r):
+        k[i] = v[i]
+        k[r + i] = a[i]
+    k[2 * r] = s
+    k[2 * r + 1] = w2
+    k[2 * r + 2] = sc[S_CAGE] * s
+
+
+@njit(cache=True, inline="always")
+def _output(y, s, sc, Tm, Rt, i_q_end, i_v_begin, perm, xo, o, row, r, rq):  # pragma: no cover
+    """One output row, as :func:`.rhs.dr_out`."""
+    nlp = Rt.shape[1]
+    for i in range(r):
+        xo[i] = y[i]
+        xo[rq + i] = y[r + i]
+    for i in range(nlp):
+        o[i] = 0.0
+    _accumulate(Rt, xo, o[:i_q_end], 0, rq, 0)
+    _accumulate(Rt, xo, o[i_v_begin:], rq, 2 * rq, i_v_begin)
+    nl = perm.shape[0]
+    for j in range(nl):
+        row[perm[j]] = o[j]
+    dx = 0.0
+    dyy = 0.0
+    for i in range(r):
+        dx += Tm[0, i] * y[i]
+        dyy += Tm[1, i] * y[i]
+    Fx, Fy, nc = _hertz(dx, dyy, y[2 * r + 2], sc)
+    row[nl] = Fx
+    row[nl + 1] = Fy
+    row[nl + 2] = nc
+    row[nl + 3] = y[2 * r]
+    row[nl + 4] = y[2 * r + 1]
+    row[nl + 5] = y[2 * r + 2]
+    row[nl + 6] = s
+    row[nl + 7] = sc[S_LAM] * s
+
+
+@njit(cache=True)
+def _speed(t: float, t0: float, T: float, s0: float, s1: float) -> float:  # pragma: no cover
+    if T <= 0.0:
+        return s1
+    return s0 + (s1 - s0) * (t - t0) / T
+
+
+@njit(cache=True)
+def dr_block(y, t0, dt, n_samples, substeps, s0, s1, acc, sc, CT, GLT, GHT, M0, Tm, Rt,
+             i_q_end, i_v_begin, perm, Y, bound):  # pragma: no cover
+    """RK4 block of the reduced dual rotor with the contract of ``rk4_block``.
+
+    Same steps and stage speeds as ``rk4_block(dr_rhs, dr_out, ...)``; ``y`` (2r+3) is updated
+    in place, row i of ``Y`` receives the outputs at t0 + (i+1) dt. Returns the number of good
+    samples (less than ``n_samples`` if a state became non-finite or left
+    ``|y_k| <= bound``; nothing non-finite is written to ``Y``).
+    """
+    m = y.shape[0]
+    r = (m - 3) // 2
+    rp = M0.shape[1]
+    rq = (M0.shape[0] - N_FORCE) // 2
+    lam = sc[S_LAM]
+    M = M0.copy()
+    x = np.zeros(M.shape[0])
+    a = np.zeros(rp)
+    xo = np.zeros(Rt.shape[0])
+    o = np.zeros(Rt.shape[1])
+    k1v = np.empty(m)
+    k2v = np.empty(m)
+    k3v = np.empty(m)
+    k4v = np.empty(m)
+    tmp = np.empty(m)
+    h = dt / substeps
+    T = dt * n_samples
+    s_built = math.nan
+    for i in range(n_samples):
+        for j in range(substeps):
+            t = t0 + (i * substeps + j) * h
+            sa = _speed(t, t0, T, s0, s1)
+            sm = _speed(t + 0.5 * h, t0, T, s0, s1)
+            se = _speed(t + h, t0, T, s0, s1)
+            if sa != s_built:
+                _build_damping(M, CT, GLT, GHT, sa, lam * sa, r, rq, rp)
+                s_built = sa
+            _stage(y, sa, acc, sc, M, Tm, x, a, k1v, r, rq, rp)
+            for q in range(m):
+                tmp[q] = y[q] + 0.5 * h * k1v[q]
+            if sm != s_built:
+                _build_damping(M, CT, GLT, GHT, sm, lam * sm, r, rq, rp)
+                s_built = sm
+            _stage(tmp, sm, acc, sc, M, Tm, x, a, k2v, r, rq, rp)
+            for q in range(m):
+                tmp[q] = y[q] + 0.5 * h * k2v[q]
+            _stage(tmp, sm, acc, sc, M, Tm, x, a, k3v, r, rq, rp)
+            for q in range(m):
+                tmp[q] = y[q] + h * k3v[q]
+            if se != s_built:
+                _build_damping(M, CT, GLT, GHT, se, lam * se, r, rq, rp)
+                s_built = se
+            _stage(tmp, se, acc, sc, M, Tm, x, a, k4v, r, rq, rp)
+            for q in range(m):
+                y[q] += h / 6.0 * (k1v[q] + 2.0 * k2v[q] + 2.0 * k3v[q] + k4v[q])
+        for q in range(m):
+            if not np.isfinite(y[q]) or abs(y[q]) > bound:
+                return i
+        te = t0 + (i + 1) * dt
+        _output(y, _speed(te, t0, T, s0, s1), sc, Tm, Rt, i_q_end, i_v_begin, perm, xo, o,
+                Y[i], r, rq)
+    return n_samples

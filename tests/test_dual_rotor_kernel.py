@@ -1,0 +1,110 @@
+"""The dual rotor's dedicated RK4 kernel (kernel.dr_block) reproduces the shared rk4_block path.
+
+The reference is the path ``DualRotor.advance`` took before issue #7: the shared
+``rotor_twin.integrate.rk4.rk4_block`` driving ``rhs.dr_rhs`` / ``rhs.dr_out`` with the packed
+vector ``model._p``. Both take the same RK4 steps at the same stage speeds, so outputs and
+states must agree to round-off (the kernel only reorders sums).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rotor_twin.config import load_scenario
+from rotor_twin.integrate.rk4 import rk4_block
+from rotor_twin.models.base import DivergenceError
+from rotor_twin.models.dual_rotor import DualRotor, DualRotorParams
+from rotor_twin.models.dual_rotor.rhs import H_ACC, dr_out, dr_rhs
+
+CONFIG = Path(__file__).resolve().parents[1] / "config"
+TOL = 1e-9
+
+
+def _old_advance(m: DualRotor, y: np.ndarray, t0: float, n: int, dt: float, s0: float,
+                 s1: float) -> np.ndarray:
+    """The pre-#7 advance: shared generic RK4 with dr_rhs / dr_out (outputs; y in place)."""
+    p = m._p.copy()
+    p[H_ACC] = (s1 - s0) / (n * dt)
+    Y = np.empty((n, len(m.channels)))
+    good = rk4_block(dr_rhs, dr_out, y, float(t0), float(dt), int(n), m.substeps(dt), p,
+                     float(s0), float(s1), Y, 1e6)
+    assert good == n
+    return Y
+
+
+def _rel(a: np.ndarray, b: np.ndarray) -> float:
+    """max |a − b| relative to each column's (channel's / state's) largest |a|."""
+    a2 = np.atleast_2d(a)
+    b2 = np.atleast_2d(b)
+    scale = np.max(np.abs(a2), axis=0)
+    scale[scale == 0.0] = 1.0
+    return float(np.max(np.abs(a2 - b2) / scale))
+
+
+def _compare(m: DualRotor, y0: np.ndarray, t0: float, n: int, dt: float, s0: float,
+             s1: float) -> tuple[float, float]:
+    ya = y0.copy()
+    yb = y0.copy()
+    Ya = _old_advance(m, ya, t0, n, dt, s0, s1)
+    blk = m.advance(yb, t0, n, dt, s0, s1)
+    assert blk.y.shape == Ya.shape
+    assert np.all(np.isfinite(blk.y))
+    # the state's angles grow; the modal part is compared to its own size
+    r = m.r
+    e_state = max(float(np.max(np.abs(ya[:2 * r] - yb[:2 * r])) / np.max(np.abs(ya[:2 * r]))),
+                  float(np.max(np.abs(ya[2 * r:] - yb[2 * r:]) / np.abs(ya[2 * r:]))))
+    return _rel(Ya, blk.y), e_state
+
+
+@pytest.fixture(scope="module")
+def c2():
+    sc = load_scenario(CONFIG / "dual_rotor_combination_C2.yaml")
+    m = sc.make_model()
+    w = sc.speed.value
+    y = m.initial_state()
+    m.advance(y, -0.3, 3000, 1e-4, w, w)  # off the initial transient (new path: cheap)
+    return m, y, w
+
+
+def test_constant_speed_C2_agrees_to_round_off(c2):
+    m, y0, w = c2
+    e_out, e_state = _compare(m, y0, 0.0, 600, 1e-4, w, w)
+    assert e_out < TOL and e_state < TOL, (e_out, e_state)
+    # the comparison can fail: a 1e-7 relative change of the speed is seen
+    ya = y0.copy()
+    Ya = _old_advance(m, ya, 0.0, 600, 1e-4, w, w)
+    Yc = m.advance(y0.copy(), 0.0, 600, 1e-4, w * (1 + 1e-7), w * (1 + 1e-7)).y
+    assert _rel(Ya, Yc) > 100 * TOL
+
+
+def test_ramp_with_substeps_agrees_to_round_off(c2):
+    """Speed ramp (tangential unbalance term, damping rebuilt per stage) and 3 substeps."""
+    m, y0, w = c2
+    dt = 5e-4
+    assert m.substeps(dt) >= 3
+    e_out, e_state = _compare(m, y0, 0.3, 300, dt, 200.0, 212.0)
+    assert e_out < TOL and e_state < TOL, (e_out, e_state)
+
+
+def test_general_exponent_odd_reduction_size_and_gravity_agree():
+    """pow path (n ≠ 3/2), a reduction size that is not a multiple of 4, gravity preload."""
+    m = DualRotor(DualRotorParams(n_exp=1.4, n_modes=11, Nb=9, g=9.81, delta0=2e-6))
+    assert m.r % 4 != 0
+    y0 = m.initial_state()
+    w = 180.0
+    m.advance(y0, -0.1, 1000, 1e-4, w, w)
+    e_out, e_state = _compare(m, y0, 0.0, 400, 1e-4, w, w + 5.0)
+    assert e_out < TOL and e_state < TOL, (e_out, e_state)
+    # balls are in contact and out of it during the run (both branches of the ball loop)
+    nc = m.advance(y0.copy(), 0.0, 400, 1e-4, w, w).y[:, m.channel_index("nc_IS")]
+    assert 0 < nc.max() < m.params.Nb
+
+
+def test_non_finite_state_raises_divergence(c2):
+    m, y0, w = c2
+    y = y0.copy()
+    y[3] = np.nan
+    with pytest.raises(DivergenceError):
+        m.advance(y, 0.0, 10, 1e-4, w, w)
