@@ -5,9 +5,10 @@ called with ``gc_rhs`` / ``gc_out`` / ``gc_hcap`` of :mod:`rotor_twin.models.gea
 written out for this model: the 5 SI states ``(x, y, x', y', Φ)`` and the four Runge–Kutta
 stages are scalar locals (the right-hand side is an ``inline="always"`` function returning a
 tuple), the parameters are read once per block, the step cap of ``gc_hcap`` is inlined and the
-13 output channels of ``gc_out`` are written straight into the output row. Every floating-point
-operation is the one of the generic path, in the same order (no ``fastmath``), so the two agree
-to the last bit (``tests/test_gear_coupling_kernel.py`` checks outputs and step counts). The
+13 output channels of ``gc_out`` are written straight into the output row; cos Φ and sin Φ are
+evaluated once per distinct angle (stages 2 and 3, and stage 4 with the next stage 1, share the
+angle at constant speed). Every floating-point operation is the one of the generic path, in the
+same order (no ``fastmath``), so the two agree to the last bit (``tests/test_gear_coupling_kernel.py`` checks outputs and step counts). The
 generic kernel keeps the stages in small arrays, and every stage goes through memory; here they
 stay in registers, which is what brings the kernel to plain-C speed (``benchmarks/bench_c_rk4.py``,
 ``docs/performance.md``). The kernel calls its right-hand side directly, so it is
@@ -39,38 +40,59 @@ def _gain(v, vs):  # pragma: no cover
 
 
 @njit(inline="always")
-def _rhs(x, yy, xd, yd, phi, s, q):  # pragma: no cover
-    """Eq. (1) as ``gc_rhs``: returns (x'', y'') (x', y' are inputs, Φ' = s); q: see _consts."""
+def _rhs(x, yy, xd, yd, cphi, sphi, s, q):  # pragma: no cover
+    """Eq. (1) as ``gc_rhs``: returns (x'', y''); x', y' are inputs, Φ' = s, (cphi, sphi) =
+    (cos Φ, sin Φ), q the constants unpacked in ``gc_rk4_block``."""
     fu0, inv_m, dx, dy, G, kx, ky, ax, ay, W, F0, vs = q
     w1 = xd + s * yy
     w2 = yd - s * x
     v = math.sqrt(w1 * w1 + w2 * w2)
     c = F0 * _gain(v, vs)
     fu = fu0 * s * s
-    ddx = (fu * math.cos(phi) - dx * xd - s * G * yd - kx * (x - ax) - c * w1) * inv_m
-    ddy = (fu * math.sin(phi) - W - dy * yd + s * G * xd - ky * (yy - ay) - c * w2) * inv_m
+    ddx = (fu * cphi - dx * xd - s * G * yd - kx * (x - ax) - c * w1) * inv_m
+    ddy = (fu * sphi - W - dy * yd + s * G * xd - ky * (yy - ay) - c * w2) * inv_m
     return ddx, ddy
 
 
 @njit(inline="always")
 def _step(x, yy, xd, yd, phi, k1c, k1d, h, sa, sm, se, q):  # pragma: no cover
-    """One classical RK4 step from (x, y, x', y', Φ), stage 1 (k1c, k1d) given (as rk4_block)."""
+    """One classical RK4 step from (x, y, x', y', Φ), stage 1 (k1c, k1d) given (as rk4_block).
+
+    Returns the new state and the stage-4 angle with its cosine and sine. cos/sin are
+    evaluated once per distinct angle: stages 2 and 3 share theirs when the angles are equal
+    (constant speed), and the caller reuses the stage-4 pair for the next stage 1 when that
+    angle equals the new Φ. Equal arguments give equal values, so this changes no bit.
+    """
     hh = 0.5 * h
+    p2 = phi + hh * sa
+    c2 = math.cos(p2)
+    s2 = math.sin(p2)
+    p3 = phi + hh * sm
+    if p3 == p2:
+        c3 = c2
+        s3 = s2
+    else:
+        c3 = math.cos(p3)
+        s3 = math.sin(p3)
+    p4 = phi + h * sm
+    c4 = math.cos(p4)
+    s4 = math.sin(p4)
     k2a = xd + hh * k1c
     k2b = yd + hh * k1d
-    k2c, k2d = _rhs(x + hh * xd, yy + hh * yd, k2a, k2b, phi + hh * sa, sm, q)
+    k2c, k2d = _rhs(x + hh * xd, yy + hh * yd, k2a, k2b, c2, s2, sm, q)
     k3a = xd + hh * k2c
     k3b = yd + hh * k2d
-    k3c, k3d = _rhs(x + hh * k2a, yy + hh * k2b, k3a, k3b, phi + hh * sm, sm, q)
+    k3c, k3d = _rhs(x + hh * k2a, yy + hh * k2b, k3a, k3b, c3, s3, sm, q)
     k4a = xd + h * k3c
     k4b = yd + h * k3d
-    k4c, k4d = _rhs(x + h * k3a, yy + h * k3b, k4a, k4b, phi + h * sm, se, q)
+    k4c, k4d = _rhs(x + h * k3a, yy + h * k3b, k4a, k4b, c4, s4, se, q)
     h6 = h / 6.0
     return (x + h6 * (xd + 2.0 * k2a + 2.0 * k3a + k4a),
             yy + h6 * (yd + 2.0 * k2b + 2.0 * k3b + k4b),
             xd + h6 * (k1c + 2.0 * k2c + 2.0 * k3c + k4c),
             yd + h6 * (k1d + 2.0 * k2d + 2.0 * k3d + k4d),
-            phi + h6 * (sa + 2.0 * sm + 2.0 * sm + se))
+            phi + h6 * (sa + 2.0 * sm + 2.0 * sm + se),
+            p4, c4, s4)
 
 
 @njit(inline="always")
@@ -116,6 +138,7 @@ def gc_rk4_block(y, t0, dt, n_samples, h_max, p, s0, s1, Y, bound, capped):  # p
         nsub = max(1, int(math.ceil(dt / h_max * (1.0 - 1e-12))))
     hf = dt / nsub
     x, yy, xd, yd, phi = y[0], y[1], y[2], y[3], y[4]
+    pc, cc, sc = math.nan, 1.0, 0.0  # last angle whose cos/sin are known (none yet)
     steps = 0
     good = n_samples
     for i in range(n_samples):
@@ -128,7 +151,9 @@ def gc_rk4_block(y, t0, dt, n_samples, h_max, p, s0, s1, Y, bound, capped):  # p
                 if rem <= 1e-12 * dt:
                     break
                 sa = _speed(t, t0, T, s0, s1, ramp)
-                k1c, k1d = _rhs(x, yy, xd, yd, phi, sa, q)
+                if phi != pc:
+                    pc, cc, sc = phi, math.cos(phi), math.sin(phi)
+                k1c, k1d = _rhs(x, yy, xd, yd, cc, sc, sa, q)
                 # gc_hcap: h_cap/λ_loc of the friction at v_eff = v - |dw/dt| h_max
                 w1 = xd + sa * yy
                 w2 = yd - sa * x
@@ -141,7 +166,11 @@ def gc_rk4_block(y, t0, dt, n_samples, h_max, p, s0, s1, Y, bound, capped):  # p
                 z = v_eff / vs
                 th = math.tanh(z)
                 lam_par = (1.0 - th * th) / vs
-                lam_perp = _gain(v_eff, vs)
+                # _gain(v_eff, vs), with the tanh just computed
+                if z < 1e-4:
+                    lam_perp = (1.0 - z * z / 3.0) / vs
+                else:
+                    lam_perp = th / v_eff
                 lam = F0 * max(lam_par, lam_perp) / M + lam_d
                 h = CS / lam
                 if h > h_max:
@@ -153,7 +182,8 @@ def gc_rk4_block(y, t0, dt, n_samples, h_max, p, s0, s1, Y, bound, capped):  # p
                     h = rem
                 sm = _speed(t + 0.5 * h, t0, T, s0, s1, ramp)
                 se = _speed(t + h, t0, T, s0, s1, ramp)
-                x, yy, xd, yd, phi = _step(x, yy, xd, yd, phi, k1c, k1d, h, sa, sm, se, q)
+                x, yy, xd, yd, phi, pc, cc, sc = _step(x, yy, xd, yd, phi, k1c, k1d, h, sa, sm,
+                                                       se, q)
                 t = t + h if h < rem else te
                 steps += 1
         else:
@@ -162,8 +192,11 @@ def gc_rk4_block(y, t0, dt, n_samples, h_max, p, s0, s1, Y, bound, capped):  # p
                 sa = _speed(t, t0, T, s0, s1, ramp)
                 sm = _speed(t + 0.5 * hf, t0, T, s0, s1, ramp)
                 se = _speed(t + hf, t0, T, s0, s1, ramp)
-                k1c, k1d = _rhs(x, yy, xd, yd, phi, sa, q)
-                x, yy, xd, yd, phi = _step(x, yy, xd, yd, phi, k1c, k1d, hf, sa, sm, se, q)
+                if phi != pc:
+                    pc, cc, sc = phi, math.cos(phi), math.sin(phi)
+                k1c, k1d = _rhs(x, yy, xd, yd, cc, sc, sa, q)
+                x, yy, xd, yd, phi, pc, cc, sc = _step(x, yy, xd, yd, phi, k1c, k1d, hf, sa, sm,
+                                                       se, q)
             steps += nsub
         if stop:
             good = i
