@@ -39,56 +39,122 @@ from rotor_twin.models.spiral_bevel import (
     P_MUP,
     P_TEQ,
     P_TM,
+    P_ARG,
+    P_ARP,
+    P_B,
+    P_CTGD,
+    P_CTPD,
+    P_K0,
+    P_KTGD,
+    P_KTPD,
+    P_NG,
+    P_NP,
+    P_W,
+    P_XI,
+    T_D2EF,
+    T_D2ER,
     T_DEF,
     T_DER,
+    T_DKF,
+    T_DKR,
     T_EF,
     T_ER,
+    T_KF,
+    T_KR,
     _cell,
     _herm,
-    _mesh,
-    chain_out,
-    sdof_out,
 )
 
 # ----------------------------------------------------------------------------- shared pieces
 
 
 @njit(cache=True, inline="always")
-def _guards(p, r, lam, psi):  # pragma: no cover
-    """Guards of region ``r`` at deflection ``lam`` and phase ``psi``: ``(g0, g1, dest0, dest1)``.
+def _tabs(p, r, psi):  # pragma: no cover
+    """Mesh tables of region ``r`` at phase ``psi``: ``(e, de/dpsi, K)`` (``_mesh``'s lookups).
 
-    The values of ``spiral_bevel._guards_lam`` with ``spiral_bevel._gte``, evaluating only the
-    GTE table(s) that region ``r`` uses (unused guard: ``+1``).
+    ``e`` is the GTE of the flank that governs ``r`` (the drive flank when separated; 0 without
+    GTE), ``K`` its stiffness (0 when separated). One Hermite cell, three interpolations.
     """
-    gte = p[P_GTE] > 0.0
+    i, j, f = _cell(psi)
+    e = 0.0
+    de = 0.0
+    if r == -1:
+        if p[P_GTE] > 0.0:
+            e = _herm(p, T_ER, T_DER, i, j, f)
+            de = _herm(p, T_DER, T_D2ER, i, j, f)
+        K = _herm(p, T_KR, T_DKR, i, j, f)
+    else:
+        if p[P_GTE] > 0.0:
+            e = _herm(p, T_EF, T_DEF, i, j, f)
+            de = _herm(p, T_DEF, T_D2EF, i, j, f)
+        if r == 1:
+            K = _herm(p, T_KF, T_DKF, i, j, f)
+        else:
+            K = 0.0
+    return e, de, K
+
+
+@njit(cache=True, inline="always")
+def _tabs_guards(p, r, lam, psi):  # pragma: no cover
+    """:func:`_tabs` at ``psi`` plus the guards of region ``r`` at deflection ``lam``.
+
+    Returns ``(tables, g0, g1)``: the values of ``spiral_bevel._guards_lam`` with
+    ``spiral_bevel._gte`` (unused guard ``+1``); only the separated region needs a second GTE
+    table (the coast flank's), the other regions' guard uses ``e`` of the tables.
+    """
+    i, j, f = _cell(psi)
+    e = 0.0
+    de = 0.0
+    if r == -1:
+        if p[P_GTE] > 0.0:
+            e = _herm(p, T_ER, T_DER, i, j, f)
+            de = _herm(p, T_DER, T_D2ER, i, j, f)
+        K = _herm(p, T_KR, T_DKR, i, j, f)
+        return (e, de, K), -1.0 - (lam - e), 1.0
+    if p[P_GTE] > 0.0:
+        e = _herm(p, T_EF, T_DEF, i, j, f)
+        de = _herm(p, T_DEF, T_D2EF, i, j, f)
     if r == 1:
-        eF = 0.0
-        if gte:
-            i, j, f = _cell(psi)
-            eF = _herm(p, T_EF, T_DEF, i, j, f)
-        return lam - eF - 1.0, 1.0, 0, 1
-    if r == 0:
-        eF = 0.0
-        eR = 0.0
-        if gte:
-            i, j, f = _cell(psi)
-            eF = _herm(p, T_EF, T_DEF, i, j, f)
-            eR = _herm(p, T_ER, T_DER, i, j, f)
-        return 1.0 - (lam - eF), lam - eR + 1.0, 1, -1
+        K = _herm(p, T_KF, T_DKF, i, j, f)
+        return (e, de, K), lam - e - 1.0, 1.0
     eR = 0.0
-    if gte:
-        i, j, f = _cell(psi)
+    if p[P_GTE] > 0.0:
         eR = _herm(p, T_ER, T_DER, i, j, f)
-    return -1.0 - (lam - eR), 1.0, 0, -1
+    return (e, de, 0.0), 1.0 - (lam - e), lam - eR + 1.0
+
+
+@njit(cache=True, inline="always")
+def _dest(r):  # pragma: no cover
+    """Regions entered through guard 0 and guard 1 of region ``r`` (``_guards_lam``'s ``dest``)."""
+    if r == 1:
+        return 0, 1
+    if r == 0:
+        return 1, -1
+    return 0, -1
 
 
 @njit(cache=True, inline="always")
 def _guard_k(p, r, k, lam, psi):  # pragma: no cover
     """Guard ``k`` of region ``r`` alone (for the edge search)."""
-    g0, g1, _, _ = _guards(p, r, lam, psi)
+    _, g0, g1 = _tabs_guards(p, r, lam, psi)
     if k == 0:
         return g0
     return g1
+
+
+@njit(cache=True, inline="always")
+def _force(p, r, tab, Om, lam, dlam):  # pragma: no cover
+    """``spiral_bevel._mesh`` from looked-up tables: ``(F, x)``, ``F = K f(x) + 2 xi (lam' - e')``."""
+    e, de, K = tab
+    ed = Om * de  # (0 without GTE, as in _mesh)
+    x = lam - e
+    if r == -1:
+        fel = K * (x + 1.0)
+    elif r == 1:
+        fel = K * (x - 1.0)
+    else:
+        fel = 0.0
+    return fel + 2.0 * p[P_XI] * (dlam - ed), x
 
 
 @njit(cache=True, inline="always")
@@ -102,14 +168,14 @@ def _h3(th, h, a0, fa0, b0, fb0):  # pragma: no cover
 
 
 @njit(cache=True, inline="always")
-def _illinois(p, r, k, ga, gb, h, tc, lam0, dlam0, psi0, dpsi0, lam1, dlam1, psi1,
+def _illinois(p, r, k, ga, gb, h, lam0, dlam0, psi0, dpsi0, lam1, dlam1, psi1,
               dpsi1):  # pragma: no cover
     """First root in (0, 1] of guard ``k`` along the step's Hermite interpolant (``G(0) > 0 > G(1)``).
 
-    ``lam``/``psi`` and their derivatives at the two step ends enter through the interpolant of
-    ``y_p``, ``y_g`` and ``psi`` (``lam`` is interpolated as ``y_p - y_g`` of the interpolated
-    entries, as the generic kernel does); Illinois false position, relative tolerance 1e-12,
-    at most 60 iterations; returns the right end ``b`` (guard violated there).
+    ``lam0``/``lam1`` are the pairs ``(y_p, y_g)`` at the two step ends, ``dlam0``/``dlam1``
+    their derivatives (``lam`` is interpolated as ``y_p - y_g`` of the interpolated entries, as
+    the generic kernel does), ``psi``/``dpsi`` the phase. Illinois false position, relative
+    tolerance 1e-12, at most 60 iterations; returns the right end ``b`` (guard violated there).
     """
     a, b = 0.0, 1.0
     side = 0
@@ -133,13 +199,18 @@ def _illinois(p, r, k, ga, gb, h, tc, lam0, dlam0, psi0, dpsi0, lam1, dlam1, psi
     return b
 
 
+@njit(cache=True, inline="always")
+def _comb(y, c, a, b, d, e):  # pragma: no cover
+    return y + c * (a + 2.0 * b + 2.0 * d + e)
+
+
 # ----------------------------------------------------------------------------- chain, 7 states
 
 
 @njit(cache=True, inline="always")
-def _rhs7(p, r, s, y):  # pragma: no cover
-    """``spiral_bevel.chain_rhs`` (Eqs. 22–24) on a state tuple, returning the derivative tuple."""
-    F, _, _ = _mesh(p, r, y[6], s, y[0] - y[1], y[3] - y[4])
+def _rhs7(p, r, s, y, tab):  # pragma: no cover
+    """``spiral_bevel.chain_rhs`` (Eqs. 22–24) on a state tuple with its mesh tables ``tab``."""
+    F, _ = _force(p, r, tab, s, y[0] - y[1], y[3] - y[4])
     return (y[3], y[4], y[5],
             -p[P_MUP] * F - p[P_KTP] * (y[0] - y[2]) - 2.0 * p[P_CTP] * (y[3] - y[5]),
             p[P_MUG] * F - p[P_KTG] * y[1] - 2.0 * p[P_CTG] * y[4],
@@ -154,20 +225,26 @@ def _axpy7(y, c, k):  # pragma: no cover
 
 
 @njit(cache=True, inline="always")
-def _comb(y, c, a, b, d, e):  # pragma: no cover
-    return y + c * (a + 2.0 * b + 2.0 * d + e)
+def _rk47(p, r, y, h, sa, slope, tab1):  # pragma: no cover
+    """``switched_rk4._rk4`` of the chain, ``tab1`` the tables at ``y``: returns ``(y_new, k1)``.
 
-
-@njit(cache=True, inline="always")
-def _rk47(p, r, y, h, sa, slope):  # pragma: no cover
-    """``switched_rk4._rk4`` of the chain: returns ``(y_new, k1)``."""
+    The second and third stages sit at the same phase when the speed is constant: their table
+    lookup is shared then (the phases are compared, so the result is the same either way).
+    """
     sm = sa + slope * 0.5 * h
     se = sa + slope * h
     hh = 0.5 * h
-    k1 = _rhs7(p, r, sa, y)
-    k2 = _rhs7(p, r, sm, _axpy7(y, hh, k1))
-    k3 = _rhs7(p, r, sm, _axpy7(y, hh, k2))
-    k4 = _rhs7(p, r, se, _axpy7(y, h, k3))
+    k1 = _rhs7(p, r, sa, y, tab1)
+    z = _axpy7(y, hh, k1)
+    tab2 = _tabs(p, r, z[6])
+    k2 = _rhs7(p, r, sm, z, tab2)
+    z3 = _axpy7(y, hh, k2)
+    tab3 = tab2
+    if z3[6] != z[6]:
+        tab3 = _tabs(p, r, z3[6])
+    k3 = _rhs7(p, r, sm, z3, tab3)
+    z = _axpy7(y, h, k3)
+    k4 = _rhs7(p, r, se, z, _tabs(p, r, z[6]))
     c = h / 6.0
     yn = (_comb(y[0], c, k1[0], k2[0], k3[0], k4[0]), _comb(y[1], c, k1[1], k2[1], k3[1], k4[1]),
           _comb(y[2], c, k1[2], k2[2], k3[2], k4[2]), _comb(y[3], c, k1[3], k2[3], k3[3], k4[3]),
@@ -189,9 +266,9 @@ def _events7(p, r, t, y, y1, k1, g1a, g1b, h, t0, slope, s0, max_events):  # pra
     while True:
         if not (g1a < 0.0 or g1b < 0.0) or nev >= max_events:
             return r, nev, y1
-        g0a, g0b, da, db = _guards(p, r, y[0] - y[1], y[6])
+        tab0, g0a, g0b = _tabs_guards(p, r, y[0] - y[1], y[6])
         te = tc + rem
-        f1 = _rhs7(p, r, s0 + slope * (te - t0), y1)
+        f1 = _rhs7(p, r, s0 + slope * (te - t0), y1, _tabs(p, r, y1[6]))
         best = 2.0
         kbest = -1
         for k in range(2):
@@ -202,23 +279,58 @@ def _events7(p, r, t, y, y1, k1, g1a, g1b, h, t0, slope, s0, max_events):  # pra
             if gk0 <= 0.0:
                 th = 0.0
             else:
-                th = _illinois(p, r, k, gk0, gk1, rem, tc, (y[0], y[1]), (k1[0], k1[1]), y[6],
+                th = _illinois(p, r, k, gk0, gk1, rem, (y[0], y[1]), (k1[0], k1[1]), y[6],
                                k1[6], (y1[0], y1[1]), (f1[0], f1[1]), y1[6], f1[6])
             if th < best:
                 best = th
                 kbest = k
+        da, db = _dest(r)
         newr = da if kbest == 0 else db
         hh = best * rem
         if hh > 0.0:
-            y, _ = _rk47(p, r, y, hh, s0 + slope * (tc - t0), slope)
+            y, _ = _rk47(p, r, y, hh, s0 + slope * (tc - t0), slope, tab0)
         tc += hh
         rem -= hh
         r = newr
         nev += 1
         if rem <= 1e-13 * h:
             return r, nev, y
-        y1, k1 = _rk47(p, r, y, rem, s0 + slope * (tc - t0), slope)
-        g1a, g1b, _, _ = _guards(p, r, y1[0] - y1[1], y1[6])
+        y1, k1 = _rk47(p, r, y, rem, s0 + slope * (tc - t0), slope, _tabs(p, r, y[6]))
+        _, g1a, g1b = _tabs_guards(p, r, y1[0] - y1[1], y1[6])
+
+
+@njit(cache=True, inline="always")
+def _out7(p, r, s, y, tab, row):  # pragma: no cover
+    """``spiral_bevel.chain_out`` from the state tuple and its tables (same expressions)."""
+    F, x = _force(p, r, tab, s, y[0] - y[1], y[3] - y[4])
+    K = tab[2]
+    b, w, k0 = p[P_B], p[P_W], p[P_K0]
+    arp, arg = p[P_ARP], p[P_ARG]
+    Np, Ng = p[P_NP], p[P_NG]
+    row[0] = b * (y[0] - y[1])
+    row[1] = b * w * (y[3] - y[4])
+    row[2] = k0 * b * F
+    row[3] = b * x
+    row[4] = r
+    row[5] = k0 * K
+    row[6] = y[6]
+    row[7] = s * w
+    row[8] = y[6] / Np + b * y[0] / arp
+    row[9] = s * w / Np + b * w * y[3] / arp
+    row[10] = y[6] / Ng + b * y[1] / arg
+    row[11] = s * w / Ng + b * w * y[4] / arg
+    row[12] = y[6] / Np + b * y[2] / arp
+    row[13] = s * w / Np + b * w * y[5] / arp
+    tw = b * (y[2] - y[0]) / arp
+    twd = b * w * (y[5] - y[3]) / arp
+    row[14] = tw
+    row[15] = twd
+    row[16] = p[P_KTPD] * tw + p[P_CTPD] * twd
+    tg = b * y[1] / arg
+    tgd = b * w * y[4] / arg
+    row[17] = tg
+    row[18] = tgd
+    row[19] = p[P_KTGD] * tg + p[P_CTGD] * tgd
 
 
 @njit(cache=True)
@@ -227,35 +339,35 @@ def chain_block(y, r, t0, dt, n_samples, substeps, p, s0, s1, Y, bound, nbound,
     """Chain variant of ``switched_block(chain_rhs, chain_guards[_gte], chain_out, ...)``.
 
     Same arguments (without the guard count) and result ``(n_good, r_end, n_events)``; ``y``
-    (length 7) is updated in place.
+    (length 7) is updated in place. The tables looked up for the end-of-step guards are those
+    of the next step's first stage (same phase, same region unless an event switched it).
     """
     h = dt / substeps
     T = dt * n_samples
     slope = (s1 - s0) / T
     ys = (y[0], y[1], y[2], y[3], y[4], y[5], y[6])
-    yb = np.empty(7)
+    tab = _tabs(p, r, ys[6])
     nev = 0
     good = n_samples
     for i in range(n_samples):
         for j in range(substeps):
             t = t0 + (i * substeps + j) * h
-            y1, k1 = _rk47(p, r, ys, h, s0 + slope * (t - t0), slope)
-            g1a, g1b, _, _ = _guards(p, r, y1[0] - y1[1], y1[6])
+            y1, k1 = _rk47(p, r, ys, h, s0 + slope * (t - t0), slope, tab)
+            tab, g1a, g1b = _tabs_guards(p, r, y1[0] - y1[1], y1[6])
             if g1a < 0.0 or g1b < 0.0:
                 r, ne, y1 = _events7(p, r, t, ys, y1, k1, g1a, g1b, h, t0, slope, s0, max_events)
                 nev += ne
+                tab = _tabs(p, r, y1[6])
             ys = y1
-        for q in range(7):
-            yb[q] = ys[q]
         bad = False
         for q in range(7):
-            if not np.isfinite(yb[q]) or (q < nbound and abs(yb[q]) > bound):
+            if not np.isfinite(ys[q]) or (q < nbound and abs(ys[q]) > bound):
                 bad = True
         if bad:
             good = i
             break
         te = t0 + (i + 1) * dt
-        chain_out(te, yb, s0 + slope * (te - t0), p, r, Y[i])
+        _out7(p, r, s0 + slope * (te - t0), ys, tab, Y[i])
     for q in range(7):
         y[q] = ys[q]
     return good, r, nev
@@ -265,9 +377,9 @@ def chain_block(y, r, t0, dt, n_samples, substeps, p, s0, s1, Y, bound, nbound,
 
 
 @njit(cache=True, inline="always")
-def _rhs3(p, r, s, y):  # pragma: no cover
-    """``spiral_bevel.sdof_rhs`` (Eq. 28) on a state tuple, returning the derivative tuple."""
-    F, _, _ = _mesh(p, r, y[2], s, y[0], y[1])
+def _rhs3(p, r, s, y, tab):  # pragma: no cover
+    """``spiral_bevel.sdof_rhs`` (Eq. 28) on a state tuple with its mesh tables ``tab``."""
+    F, _ = _force(p, r, tab, s, y[0], y[1])
     return y[1], p[P_TEQ] - F, s
 
 
@@ -277,15 +389,22 @@ def _axpy3(y, c, k):  # pragma: no cover
 
 
 @njit(cache=True, inline="always")
-def _rk43(p, r, y, h, sa, slope):  # pragma: no cover
-    """``switched_rk4._rk4`` of the SDOF: returns ``(y_new, k1)``."""
+def _rk43(p, r, y, h, sa, slope, tab1):  # pragma: no cover
+    """``switched_rk4._rk4`` of the SDOF (see :func:`_rk47`): returns ``(y_new, k1)``."""
     sm = sa + slope * 0.5 * h
     se = sa + slope * h
     hh = 0.5 * h
-    k1 = _rhs3(p, r, sa, y)
-    k2 = _rhs3(p, r, sm, _axpy3(y, hh, k1))
-    k3 = _rhs3(p, r, sm, _axpy3(y, hh, k2))
-    k4 = _rhs3(p, r, se, _axpy3(y, h, k3))
+    k1 = _rhs3(p, r, sa, y, tab1)
+    z = _axpy3(y, hh, k1)
+    tab2 = _tabs(p, r, z[2])
+    k2 = _rhs3(p, r, sm, z, tab2)
+    z3 = _axpy3(y, hh, k2)
+    tab3 = tab2
+    if z3[2] != z[2]:
+        tab3 = _tabs(p, r, z3[2])
+    k3 = _rhs3(p, r, sm, z3, tab3)
+    z = _axpy3(y, h, k3)
+    k4 = _rhs3(p, r, se, z, _tabs(p, r, z[2]))
     c = h / 6.0
     yn = (_comb(y[0], c, k1[0], k2[0], k3[0], k4[0]), _comb(y[1], c, k1[1], k2[1], k3[1], k4[1]),
           _comb(y[2], c, k1[2], k2[2], k3[2], k4[2]))
@@ -301,9 +420,9 @@ def _events3(p, r, t, y, y1, k1, g1a, g1b, h, t0, slope, s0, max_events):  # pra
     while True:
         if not (g1a < 0.0 or g1b < 0.0) or nev >= max_events:
             return r, nev, y1
-        g0a, g0b, da, db = _guards(p, r, y[0], y[2])
+        tab0, g0a, g0b = _tabs_guards(p, r, y[0], y[2])
         te = tc + rem
-        f1 = _rhs3(p, r, s0 + slope * (te - t0), y1)
+        f1 = _rhs3(p, r, s0 + slope * (te - t0), y1, _tabs(p, r, y1[2]))
         best = 2.0
         kbest = -1
         for k in range(2):
@@ -315,23 +434,45 @@ def _events3(p, r, t, y, y1, k1, g1a, g1b, h, t0, slope, s0, max_events):  # pra
                 th = 0.0
             else:
                 # lam = y[0] - 0.0 interpolated: the second entry is identically zero
-                th = _illinois(p, r, k, gk0, gk1, rem, tc, (y[0], 0.0), (k1[0], 0.0), y[2],
+                th = _illinois(p, r, k, gk0, gk1, rem, (y[0], 0.0), (k1[0], 0.0), y[2],
                                k1[2], (y1[0], 0.0), (f1[0], 0.0), y1[2], f1[2])
             if th < best:
                 best = th
                 kbest = k
+        da, db = _dest(r)
         newr = da if kbest == 0 else db
         hh = best * rem
         if hh > 0.0:
-            y, _ = _rk43(p, r, y, hh, s0 + slope * (tc - t0), slope)
+            y, _ = _rk43(p, r, y, hh, s0 + slope * (tc - t0), slope, tab0)
         tc += hh
         rem -= hh
         r = newr
         nev += 1
         if rem <= 1e-13 * h:
             return r, nev, y
-        y1, k1 = _rk43(p, r, y, rem, s0 + slope * (tc - t0), slope)
-        g1a, g1b, _, _ = _guards(p, r, y1[0], y1[2])
+        y1, k1 = _rk43(p, r, y, rem, s0 + slope * (tc - t0), slope, _tabs(p, r, y[2]))
+        _, g1a, g1b = _tabs_guards(p, r, y1[0], y1[2])
+
+
+@njit(cache=True, inline="always")
+def _out3(p, r, s, y, tab, row):  # pragma: no cover
+    """``spiral_bevel.sdof_out`` from the state tuple and its tables (same expressions)."""
+    F, x = _force(p, r, tab, s, y[0], y[1])
+    K = tab[2]
+    b, w, k0 = p[P_B], p[P_W], p[P_K0]
+    row[0] = b * y[0]
+    row[1] = b * w * y[1]
+    row[2] = k0 * b * F
+    row[3] = b * x
+    row[4] = r
+    row[5] = k0 * K
+    row[6] = y[2]
+    row[7] = s * w
+    Np, Ng = p[P_NP], p[P_NG]
+    row[8] = y[2] / Np + p[P_MUP] * b * y[0] / p[P_ARP]
+    row[9] = s * w / Np + p[P_MUP] * b * w * y[1] / p[P_ARP]
+    row[10] = y[2] / Ng - p[P_MUG] * b * y[0] / p[P_ARG]
+    row[11] = s * w / Ng - p[P_MUG] * b * w * y[1] / p[P_ARG]
 
 
 @njit(cache=True)
@@ -342,29 +483,28 @@ def sdof_block(y, r, t0, dt, n_samples, substeps, p, s0, s1, Y, bound, nbound,
     T = dt * n_samples
     slope = (s1 - s0) / T
     ys = (y[0], y[1], y[2])
-    yb = np.empty(3)
+    tab = _tabs(p, r, ys[2])
     nev = 0
     good = n_samples
     for i in range(n_samples):
         for j in range(substeps):
             t = t0 + (i * substeps + j) * h
-            y1, k1 = _rk43(p, r, ys, h, s0 + slope * (t - t0), slope)
-            g1a, g1b, _, _ = _guards(p, r, y1[0], y1[2])
+            y1, k1 = _rk43(p, r, ys, h, s0 + slope * (t - t0), slope, tab)
+            tab, g1a, g1b = _tabs_guards(p, r, y1[0], y1[2])
             if g1a < 0.0 or g1b < 0.0:
                 r, ne, y1 = _events3(p, r, t, ys, y1, k1, g1a, g1b, h, t0, slope, s0, max_events)
                 nev += ne
+                tab = _tabs(p, r, y1[2])
             ys = y1
-        for q in range(3):
-            yb[q] = ys[q]
         bad = False
         for q in range(3):
-            if not np.isfinite(yb[q]) or (q < nbound and abs(yb[q]) > bound):
+            if not np.isfinite(ys[q]) or (q < nbound and abs(ys[q]) > bound):
                 bad = True
         if bad:
             good = i
             break
         te = t0 + (i + 1) * dt
-        sdof_out(te, yb, s0 + slope * (te - t0), p, r, Y[i])
+        _out3(p, r, s0 + slope * (te - t0), ys, tab, Y[i])
     for q in range(3):
         y[q] = ys[q]
     return good, r, nev
