@@ -10,10 +10,15 @@ stable):
 * **twin kernel**: ``rotor_twin.models.gear_coupling_kernel.gc_rk4_block``, the kernel that
   ``GearCouplingRotor.advance`` calls (5 SI states, 13 SI output channels per sample), in its
   fixed-step mode (``capped=False``: the stability cap is not evaluated, every step is h_max, as
-  in the C file). The target is judged on this line;
+  in the C file). The target is judged on this line. Same equations, same steps, same results
+  to round-off, but not the same count of library calls: the kernel evaluates cos Φ, sin Φ once
+  per distinct angle (2 pairs per step at constant speed, the C file 4), so part of its lead
+  over C is that saving, not code generation (the numba scalar-state port below does what the C
+  file does);
 * **twin kernel, capped**: the same kernel exactly as ``advance`` runs it (``capped=True``: the
-  step cap of ``gc_hcap`` is computed every step; on this limit cycle it never binds, so the
-  steps are the same and the difference is the cost of the cap);
+  step cap of ``gc_hcap``, skipped where the slip velocity is safely above the sticking range;
+  on this limit cycle it never binds, so the steps are the same and the difference is the cost
+  of the cap);
 * **generic shared kernel**: the shared ``rotor_twin.integrate.rk4.rk4_block`` with the model's
   ``gc_rhs`` / ``gc_out`` passed as numba first-class functions (state and stages in small
   arrays; what ``advance`` used before its own kernel);

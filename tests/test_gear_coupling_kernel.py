@@ -75,6 +75,20 @@ def test_capped_kernel_reproduces_rk4_block_capped(name: str, ramp: float) -> No
     assert np.all(np.isfinite(Yb))
 
 
+@pytest.mark.parametrize("kw", [dict(h_max=1e-3, Omega=2.0e4),  # the cap binds on most steps
+                                dict(h_max=1e-4, h_cap=2.7, e_U=32e-6),
+                                dict(h_max=1e-3, h_cap=0.15)])  # v_safe = inf: cap every step
+def test_capped_kernel_reproduces_the_old_path_for_other_step_settings(kw: dict) -> None:
+    model = GearCouplingRotor(GearCouplingParams(**kw))
+    s = model.params.Omega
+    y0 = model.initial_state()
+    ya, yb = y0.copy(), y0.copy()
+    ga, sa, Ya = _old_capped(model, ya, 1e-4, 1000, s, s)
+    gb, sb, Yb = _new(model, yb, 1e-4, 1000, s, s)
+    assert ga == gb == 1000 and sb == sa
+    assert _max_rel(Ya, Yb) < RTOL
+
+
 def test_advance_is_the_new_kernel_and_matches_the_old_path() -> None:
     model, y0, s = _settled("gear_coupling_lock_4_5")
     ya = y0.copy()

@@ -131,6 +131,14 @@ def gc_rk4_block(y, t0, dt, n_samples, h_max, p, s0, s1, Y, bound, capped):  # p
     M = p[_M]
     q = (fu0, inv_m, dx, dy, G, kx, ky, ax, ay, W, F0, vs)
     lam_d = max(dx, dy) / M
+    # Above the slip velocity v_safe the cap is at least 2 h_max, so the step is h_max and the cap
+    # need not be evaluated: for z = v/v* >= 22, tanh z = 1 to double precision, λ_par <=
+    # 4 exp(-2z)/v* is negligible and λ_loc <= F0/(M v) + λ_d <= 0.5 h_cap/h_max (factor-2 margin
+    # over any rounding, so the step is the one gc_hcap gives, bit for bit).
+    den = 0.5 * CS / h_max - lam_d
+    v_safe = math.inf
+    if den > 0.0:
+        v_safe = max(22.0 * vs, F0 / (M * den))
     ramp = s1 != s0
     T = dt * n_samples
     nsub = 1
@@ -161,20 +169,23 @@ def gc_rk4_block(y, t0, dt, n_samples, h_max, p, s0, s1, Y, bound, capped):  # p
                 a1 = k1c + sa * yd
                 a2 = k1d - sa * xd
                 v_eff = v - math.sqrt(a1 * a1 + a2 * a2) * HM
-                if v_eff < 0.0:
-                    v_eff = 0.0
-                z = v_eff / vs
-                th = math.tanh(z)
-                lam_par = (1.0 - th * th) / vs
-                # _gain(v_eff, vs), with the tanh just computed
-                if z < 1e-4:
-                    lam_perp = (1.0 - z * z / 3.0) / vs
-                else:
-                    lam_perp = th / v_eff
-                lam = F0 * max(lam_par, lam_perp) / M + lam_d
-                h = CS / lam
-                if h > h_max:
+                if v_eff >= v_safe:
                     h = h_max
+                else:
+                    if v_eff < 0.0:
+                        v_eff = 0.0
+                    z = v_eff / vs
+                    th = math.tanh(z)
+                    lam_par = (1.0 - th * th) / vs
+                    # _gain(v_eff, vs), with the tanh just computed
+                    if z < 1e-4:
+                        lam_perp = (1.0 - z * z / 3.0) / vs
+                    else:
+                        lam_perp = th / v_eff
+                    lam = F0 * max(lam_par, lam_perp) / M + lam_d
+                    h = CS / lam
+                    if h > h_max:
+                        h = h_max
                 if not h > 0.0:
                     stop = True
                     break
