@@ -629,7 +629,7 @@ class GearCouplingRotor(_Orbits, DrivetrainModel):
 
         The kernel is :func:`~rotor_twin.models.gear_coupling_kernel.gc_rk4_block`, this
         model's own RK4 with the state and stages in registers (bit-identical to the shared
-        ``rk4_block_capped(gc_rhs, gc_out, gc_hcap, ...)``, ~1.6x faster, numba-cached).
+        ``rk4_block_capped(gc_rhs, gc_out, gc_hcap, ...)``, about 2x faster, numba-cached).
 
         Step choice (measured, see the model doc): the accuracy step ``h_max`` (default 25 µs:
         Ω h ≤ 0.05 at Ω_N, ω_S h ≈ 0.02; halving it changes a 1 s trajectory by < 1e-6 e_R on
