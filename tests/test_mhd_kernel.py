@@ -2,9 +2,10 @@
 
 ``MHDBearingRotor.advance`` integrates with ``mhd_rk4_block`` (state and stages in scalar locals,
 cached compilation). The generic path ``rk4_block(mhd_rhs, mhd_out, ...)`` is still what
-Benettin's tangent integration builds on; both must give the same outputs from the same state,
-for every formulation, at constant speed and along a speed ramp, and fail at the same sample
-when the journal reaches the sleeve.
+Benettin's tangent integration builds on; both must give the same outputs from the same state
+to round-off (the kernel rotates the excitation phase instead of calling sin() per stage; the
+rest is the same arithmetic), for every formulation, at constant speed and along a speed ramp,
+and fail at the same sample when the journal reaches the sleeve.
 """
 from __future__ import annotations
 
@@ -43,7 +44,7 @@ def _both(m: MHDBearingRotor, state: np.ndarray, n: int, dt: float, s0: float, s
     return res
 
 
-def _assert_same(a, b, rtol: float = 1e-12) -> None:
+def _assert_same(a, b, rtol: float = 1e-10) -> None:
     (ga, Ya, ya), (gb, Yb, yb) = a, b
     assert ga == gb
     scale = np.max(np.abs(Ya[:ga]), axis=0) + 1e-300
@@ -105,4 +106,13 @@ def test_advance_uses_the_kernel_and_matches_the_generic_path():
     blk = m.advance(st.copy(), 0.0, 300, 1e-4, s, s)
     (_, Ya, _), _ = _both(m, st, 300, 1e-4, s, s)
     assert np.all(np.isfinite(blk.y))
-    assert np.max(np.abs(blk.y - Ya) / (np.max(np.abs(Ya), axis=0) + 1e-300)) < 1e-12
+    assert np.max(np.abs(blk.y - Ya) / (np.max(np.abs(Ya), axis=0) + 1e-300)) < 1e-10
+
+
+def test_kernel_stays_at_round_off_of_the_generic_path_over_two_seconds_periodic():
+    """The excitation phase is rotated, not re-evaluated: the drift stays at round-off."""
+    m = load_scenario(CONFIG / "mhd_bearing_rotor_periodic.yaml").make_model()
+    s = m.nominal_speed
+    a, b = _both(m, m.initial_state(), 20000, 1e-4, s, s)
+    assert a[0] == 20000
+    _assert_same(a, b, rtol=1e-10)

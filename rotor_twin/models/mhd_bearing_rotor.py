@@ -468,15 +468,16 @@ def mhd_out(t, y, s, p, row):  # pragma: no cover
 # ------------------------------------------------------------------ model-specific block kernel
 # The state and the RK4 stages live in scalar locals (issue #7, docs/performance.md): the
 # generic ``rk4_block`` keeps them in small arrays and pays a store/load round trip per stage.
-# The arithmetic below is operation for operation that of ``rk4_block`` + ``mhd_rhs``, so both
-# paths agree to round-off (tests/test_mhd_kernel.py).
+# The arithmetic below is operation for operation that of ``rk4_block`` + ``mhd_rhs`` except the
+# excitation phase (rotated, not sin() of each stage phase), so both paths agree to round-off
+# (tests/test_mhd_kernel.py).
 
 
 @njit(inline="always")
 def _mhd_f(x, yy, u, v, zx, zy, sn, s, code, sq, ts, c, p):  # pragma: no cover
     """:func:`mhd_rhs` on scalars: (ẋ, ẏ, u̇, v̇, ż_x, ż_y, θ̇_rotor, θ̇_f) (ż = 0 unless rigid).
 
-    ``sn`` is sin θ_f (the kernel shares it between stages with equal phase), ``c`` the tuple
+    ``sn`` is sin θ_f (the kernel rotates it from stage to stage), ``c`` the tuple
     of constants unpacked from ``p`` by :func:`mhd_rk4_block` (a call with
     more than 30 arguments would not be inlined by numba).
     """
@@ -540,7 +541,15 @@ def mhd_rk4_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y):  # pragma: no c
     h = dt / substeps
     T = dt * n_samples
     const = s0 == s1
+    # θ_f advances at the constant rate Ω*: the excitation sin θ_f of the stages (θ_f, θ_f + h/2,
+    # θ_f + h) comes from (sin, cos) θ_f by rotations through Ω* h/2, recomputed exactly at
+    # every sample (differs from sin() of the rounded stage phase at round-off level)
+    hh = 0.5 * h
+    sh = math.sin(hh * p[P_OMF])
+    ch = math.cos(hh * p[P_OMF])
     for i in range(n_samples):
+        S = math.sin(thf)
+        C = math.cos(thf)
         for j in range(substeps):
             if const:  # _speed gives s0 + 0 (t - t0)/T = s0 exactly
                 sa = s0
@@ -552,21 +561,20 @@ def mhd_rk4_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y):  # pragma: no c
                 sm = _speed(t + 0.5 * h, t0, T, s0, s1)
                 se = _speed(t + h, t0, T, s0, s1)
             a0, a1, a2, a3, a4, a5, a6, a7 = _mhd_f(
-                x, yy, u, v, zx, zy, math.sin(thf), sa, code, sq, ts, c, p)
-            hh = 0.5 * h
-            ph2 = thf + hh * a7
-            sn2 = math.sin(ph2)
+                x, yy, u, v, zx, zy, S, sa, code, sq, ts, c, p)
+            S2 = S * ch + C * sh  # sin(θ_f + Ω* h/2)
+            C2 = C * ch - S * sh
             b0, b1, b2, b3, b4, b5, b6, b7 = _mhd_f(
                 x + hh * a0, yy + hh * a1, u + hh * a2, v + hh * a3, zx + hh * a4,
-                zy + hh * a5, sn2, sm, code, sq, ts, c, p)
-            ph3 = thf + hh * b7
-            sn3 = sn2 if ph3 == ph2 else math.sin(ph3)  # θ̇_f is constant: the same phase
+                zy + hh * a5, S2, sm, code, sq, ts, c, p)
             c0, c1, c2, c3, c4, c5, c6, c7 = _mhd_f(
                 x + hh * b0, yy + hh * b1, u + hh * b2, v + hh * b3, zx + hh * b4,
-                zy + hh * b5, sn3, sm, code, sq, ts, c, p)
+                zy + hh * b5, S2, sm, code, sq, ts, c, p)
+            S = S2 * ch + C2 * sh  # sin(θ_f + Ω* h): the last stage and the next step
+            C = C2 * ch - S2 * sh
             d0, d1, d2, d3, d4, d5, d6, d7 = _mhd_f(
                 x + h * c0, yy + h * c1, u + h * c2, v + h * c3, zx + h * c4,
-                zy + h * c5, math.sin(thf + h * c7), se, code, sq, ts, c, p)
+                zy + h * c5, S, se, code, sq, ts, c, p)
             h6 = h / 6.0
             x += h6 * (a0 + 2.0 * b0 + 2.0 * c0 + d0)
             yy += h6 * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
