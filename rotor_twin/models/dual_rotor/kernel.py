@@ -37,8 +37,8 @@ PAD = 8
 N_FORCE = 8
 
 # slots of the scalar vector ``sc``
-S_LAM, S_CAGE, S_UL, S_PL, S_UH, S_PH, S_CB, S_N, S_D0, S_NB, S_CD, S_SD, S_N15 = range(13)
-N_SC = 13
+S_LAM, S_CAGE, S_UL, S_PL, S_UH, S_PH, S_CB, S_N, S_D0, S_NB, S_N15 = range(11)
+N_SC = 11
 
 
 def _pad(n: int, k: int) -> int:
@@ -55,6 +55,7 @@ class KernelData:
     GHT: np.ndarray    # (r, rp) G_Hᵀ
     M0: np.ndarray     # (rq + N_FORCE, rp) the stacked matrix with a zero D block
     Tm: np.ndarray     # (2, r) T = BᵀΦ
+    ball: np.ndarray   # (2, N_b) cos, sin of the ball angles 2π j/N_b relative to the cage
     Rt: np.ndarray     # (2 rq, nlp) output rows, reordered, transposed
     i_q_end: int       # displacement columns update output slots [0, i_q_end)
     i_v_begin: int     # velocity columns update output slots [i_v_begin, nlp)
@@ -98,31 +99,34 @@ def build(r: int, lam: float, cage: float, U_LP: float, phi_LP: float, U_HP: flo
     sc[S_UL], sc[S_PL], sc[S_UH], sc[S_PH] = U_LP, phi_LP, U_HP, phi_HP
     sc[S_CB], sc[S_N], sc[S_D0], sc[S_NB] = Cb, n_exp, delta0, Nb
     dth = 2.0 * math.pi / Nb
-    sc[S_CD], sc[S_SD] = math.cos(dth), math.sin(dth)
+    ang = dth * np.arange(Nb)
+    ball = np.ascontiguousarray(np.vstack([np.cos(ang), np.sin(ang)]))
     sc[S_N15] = 1.0 if n_exp == 1.5 else 0.0
     c = np.ascontiguousarray
-    return KernelData(sc=sc, CT=tr(C), GLT=tr(GL), GHT=tr(GH), M0=M0, Tm=c(T, float),
+    return KernelData(sc=sc, CT=tr(C), GLT=tr(GL), GHT=tr(GH), M0=M0, Tm=c(T, float), ball=ball,
                       Rt=Rt, i_q_end=i_q_end, i_v_begin=i_v_begin, perm=perm)
 
 
 @njit(cache=True, inline="always")
-def _hertz(dx, dyy, theta_c, sc):  # pragma: no cover
-    """(F_x, F_y, balls in contact): :func:`.bearing.hertz_force` with precomputed rotation."""
+def _hertz(dx, dyy, cth, sth, sc, ball):  # pragma: no cover
+    """(F_x, F_y, balls in contact) of :func:`.bearing.hertz_force`; (cth, sth) = cos/sin θ_c.
+
+    The ball angles θ_c + 2π j/N_b come from the angle-sum formula with the table ``ball``
+    (cos, sin of 2π j/N_b) instead of the recurrence of ``hertz_force`` (same values to
+    round-off, and independent per ball).
+    """
     Cb = sc[S_CB]
     n_exp = sc[S_N]
     delta0 = sc[S_D0]
-    Nb = int(sc[S_NB])
-    cd = sc[S_CD]
-    sd = sc[S_SD]
     n15 = sc[S_N15] != 0.0
     fx = 0.0
     fy = 0.0
     nc = 0
-    c = math.cos(theta_c)
-    s = math.sin(theta_c)
-    for j in range(Nb):
-        if j > 0:
-            c, s = c * cd - s * sd, s * cd + c * sd
+    bc = ball[0]
+    bs = ball[1]
+    for j in range(bc.shape[0]):
+        c = cth * bc[j] - sth * bs[j]
+        s = sth * bc[j] + cth * bs[j]
         d = dx * c + dyy * s - delta0
         if d > 0.0:
             if n15:
@@ -133,6 +137,23 @@ def _hertz(dx, dyy, theta_c, sc):  # pragma: no cover
             fy += f * s
             nc += 1
     return fx, fy, nc
+
+
+@njit(cache=True, inline="always")
+def _delta(y, Tm, r):  # pragma: no cover
+    """Δ = T q, the inter-shaft relative displacement."""
+    dx = 0.0
+    dyy = 0.0
+    for i in range(r):
+        dx += Tm[0, i] * y[i]
+        dyy += Tm[1, i] * y[i]
+    return dx, dyy
+
+
+@njit(cache=True, inline="always")
+def _rot(c, s, cd, sd):  # pragma: no cover
+    """(cos, sin)(α + δ) from (cos, sin) α and (cos, sin) δ."""
+    return c * cd - s * sd, s * cd + c * sd
 
 
 @njit(cache=True, inline="always")
@@ -170,23 +191,15 @@ def _build_damping(M, CT, GLT, GHT, s, w2, r, rq, rp):  # pragma: no cover
 
 
 @njit(cache=True, inline="always")
-def _stage(y, s, acc, sc, M, Tm, x, a, k, r, rq, rp):  # pragma: no cover
-    """k = f(y) for the speed s and angular acceleration acc; M's damping block is D(s)."""
+def _stage(y, s, acc, sc, M, x, a, k, r, rq, rp, c1, s1, c2, s2, Fx, Fy):  # pragma: no cover
+    """k = f(y) at speed s, angular acceleration acc, as :func:`.rhs.dr_rhs`.
+
+    (c1, s1), (c2, s2) are cos/sin of θ₁ + φ_L and θ₂ + φ_H, (Fx, Fy) the bearing force at y;
+    M's damping block is D(s).
+    """
     lam = sc[S_LAM]
     w2 = lam * s
-    dx = 0.0
-    dyy = 0.0
-    for i in range(r):
-        dx += Tm[0, i] * y[i]
-        dyy += Tm[1, i] * y[i]
-    Fx, Fy, _ = _hertz(dx, dyy, y[2 * r + 2], sc)
-    a1 = y[2 * r] + sc[S_PL]
-    c1 = math.cos(a1)
-    s1 = math.sin(a1)
     UL = sc[S_UL]
-    a2 = y[2 * r + 1] + sc[S_PH]
-    c2 = math.cos(a2)
-    s2 = math.sin(a2)
     UH = sc[S_UH]
     acch = lam * acc
     q = y[:r]
@@ -214,8 +227,9 @@ def _stage(y, s, acc, sc, M, Tm, x, a, k, r, rq, rp):  # pragma: no cover
 
 
 @njit(cache=True, inline="always")
-def _output(y, s, sc, Tm, Rt, i_q_end, i_v_begin, perm, xo, o, row, r, rq):  # pragma: no cover
-    """One output row, as :func:`.rhs.dr_out`."""
+def _output(y, s, sc, Rt, i_q_end, i_v_begin, perm, xo, o, row, r, rq, Fx, Fy,
+            nc):  # pragma: no cover
+    """One output row, as :func:`.rhs.dr_out` ((Fx, Fy, nc): the bearing at y)."""
     nlp = Rt.shape[1]
     for i in range(r):
         xo[i] = y[i]
@@ -227,12 +241,6 @@ def _output(y, s, sc, Tm, Rt, i_q_end, i_v_begin, perm, xo, o, row, r, rq):  # p
     nl = perm.shape[0]
     for j in range(nl):
         row[perm[j]] = o[j]
-    dx = 0.0
-    dyy = 0.0
-    for i in range(r):
-        dx += Tm[0, i] * y[i]
-        dyy += Tm[1, i] * y[i]
-    Fx, Fy, nc = _hertz(dx, dyy, y[2 * r + 2], sc)
     row[nl] = Fx
     row[nl + 1] = Fy
     row[nl + 2] = nc
@@ -243,6 +251,16 @@ def _output(y, s, sc, Tm, Rt, i_q_end, i_v_begin, perm, xo, o, row, r, rq):  # p
     row[nl + 7] = sc[S_LAM] * s
 
 
+@njit(cache=True, inline="always")
+def _trig(y, sc, r):  # pragma: no cover
+    """cos/sin of θ₁ + φ_L, θ₂ + φ_H and θ_c of the state y."""
+    a1 = y[2 * r] + sc[S_PL]
+    a2 = y[2 * r + 1] + sc[S_PH]
+    tc = y[2 * r + 2]
+    return (math.cos(a1), math.sin(a1), math.cos(a2), math.sin(a2), math.cos(tc),
+            math.sin(tc))
+
+
 @njit(cache=True)
 def _speed(t: float, t0: float, T: float, s0: float, s1: float) -> float:  # pragma: no cover
     if T <= 0.0:
@@ -251,7 +269,7 @@ def _speed(t: float, t0: float, T: float, s0: float, s1: float) -> float:  # pra
 
 
 @njit(cache=True)
-def dr_block(y, t0, dt, n_samples, substeps, s0, s1, acc, sc, CT, GLT, GHT, M0, Tm, Rt,
+def dr_block(y, t0, dt, n_samples, substeps, s0, s1, acc, sc, CT, GLT, GHT, M0, Tm, ball, Rt,
              i_q_end, i_v_begin, perm, Y, bound):  # pragma: no cover
     """RK4 block of the reduced dual rotor with the contract of ``rk4_block``.
 
@@ -259,12 +277,17 @@ def dr_block(y, t0, dt, n_samples, substeps, s0, s1, acc, sc, CT, GLT, GHT, M0, 
     in place, row i of ``Y`` receives the outputs at t0 + (i+1) dt. Returns the number of good
     samples (less than ``n_samples`` if a state became non-finite or left
     ``|y_k| <= bound``; nothing non-finite is written to ``Y``).
+
+    At constant speed (s0 == s1) the stage angles are θ + δ with δ = h/2 ω or h ω fixed for
+    the block, so cos/sin are taken once per step and rotated by the block's (cos, sin) δ;
+    the bearing force and cos/sin θ_c of an output state are reused by the next step.
     """
     m = y.shape[0]
     r = (m - 3) // 2
     rp = M0.shape[1]
     rq = (M0.shape[0] - N_FORCE) // 2
     lam = sc[S_LAM]
+    cage = sc[S_CAGE]
     M = M0.copy()
     x = np.zeros(M.shape[0])
     a = np.zeros(rp)
@@ -277,7 +300,25 @@ def dr_block(y, t0, dt, n_samples, substeps, s0, s1, acc, sc, CT, GLT, GHT, M0, 
     tmp = np.empty(m)
     h = dt / substeps
     T = dt * n_samples
+    const = s0 == s1
+    # rotations by the stage increments of the three angles at constant speed
+    rh = np.empty(6)
+    rf = np.empty(6)
+    if const:
+        w = (s1, lam * s1, cage * s1)
+        for q in range(3):
+            dh = 0.5 * h * w[q]
+            df = h * w[q]
+            rh[2 * q] = math.cos(dh)
+            rh[2 * q + 1] = math.sin(dh)
+            rf[2 * q] = math.cos(df)
+            rf[2 * q + 1] = math.sin(df)
     s_built = math.nan
+    have_out = False
+    Fx = 0.0
+    Fy = 0.0
+    cc = 0.0
+    sn = 0.0
     for i in range(n_samples):
         for j in range(substeps):
             t = t0 + (i * substeps + j) * h
@@ -287,28 +328,69 @@ def dr_block(y, t0, dt, n_samples, substeps, s0, s1, acc, sc, CT, GLT, GHT, M0, 
             if sa != s_built:
                 _build_damping(M, CT, GLT, GHT, sa, lam * sa, r, rq, rp)
                 s_built = sa
-            _stage(y, sa, acc, sc, M, Tm, x, a, k1v, r, rq, rp)
+            # stage 1
+            a1 = y[2 * r] + sc[S_PL]
+            a2 = y[2 * r + 1] + sc[S_PH]
+            c1 = math.cos(a1)
+            s1_ = math.sin(a1)
+            c2 = math.cos(a2)
+            s2 = math.sin(a2)
+            if not have_out:
+                cc = math.cos(y[2 * r + 2])
+                sn = math.sin(y[2 * r + 2])
+                dx, dyy = _delta(y, Tm, r)
+                Fx, Fy, _ = _hertz(dx, dyy, cc, sn, sc, ball)
+            have_out = False
+            _stage(y, sa, acc, sc, M, x, a, k1v, r, rq, rp, c1, s1_, c2, s2, Fx, Fy)
             for q in range(m):
                 tmp[q] = y[q] + 0.5 * h * k1v[q]
             if sm != s_built:
                 _build_damping(M, CT, GLT, GHT, sm, lam * sm, r, rq, rp)
                 s_built = sm
-            _stage(tmp, sm, acc, sc, M, Tm, x, a, k2v, r, rq, rp)
+            # stage 2
+            if const:
+                c1h, s1h = _rot(c1, s1_, rh[0], rh[1])
+                c2h, s2h = _rot(c2, s2, rh[2], rh[3])
+                cch, snh = _rot(cc, sn, rh[4], rh[5])
+            else:
+                c1h, s1h, c2h, s2h, cch, snh = _trig(tmp, sc, r)
+            dx, dyy = _delta(tmp, Tm, r)
+            Fx, Fy, _ = _hertz(dx, dyy, cch, snh, sc, ball)
+            _stage(tmp, sm, acc, sc, M, x, a, k2v, r, rq, rp, c1h, s1h, c2h, s2h, Fx, Fy)
             for q in range(m):
                 tmp[q] = y[q] + 0.5 * h * k2v[q]
-            _stage(tmp, sm, acc, sc, M, Tm, x, a, k3v, r, rq, rp)
+            # stage 3 (same angles as stage 2 at constant speed)
+            if not const:
+                c1h, s1h, c2h, s2h, cch, snh = _trig(tmp, sc, r)
+            dx, dyy = _delta(tmp, Tm, r)
+            Fx, Fy, _ = _hertz(dx, dyy, cch, snh, sc, ball)
+            _stage(tmp, sm, acc, sc, M, x, a, k3v, r, rq, rp, c1h, s1h, c2h, s2h, Fx, Fy)
             for q in range(m):
                 tmp[q] = y[q] + h * k3v[q]
             if se != s_built:
                 _build_damping(M, CT, GLT, GHT, se, lam * se, r, rq, rp)
                 s_built = se
-            _stage(tmp, se, acc, sc, M, Tm, x, a, k4v, r, rq, rp)
+            # stage 4
+            if const:
+                c1f, s1f = _rot(c1, s1_, rf[0], rf[1])
+                c2f, s2f = _rot(c2, s2, rf[2], rf[3])
+                ccf, snf = _rot(cc, sn, rf[4], rf[5])
+            else:
+                c1f, s1f, c2f, s2f, ccf, snf = _trig(tmp, sc, r)
+            dx, dyy = _delta(tmp, Tm, r)
+            Fx, Fy, _ = _hertz(dx, dyy, ccf, snf, sc, ball)
+            _stage(tmp, se, acc, sc, M, x, a, k4v, r, rq, rp, c1f, s1f, c2f, s2f, Fx, Fy)
             for q in range(m):
                 y[q] += h / 6.0 * (k1v[q] + 2.0 * k2v[q] + 2.0 * k3v[q] + k4v[q])
         for q in range(m):
             if not np.isfinite(y[q]) or abs(y[q]) > bound:
                 return i
         te = t0 + (i + 1) * dt
-        _output(y, _speed(te, t0, T, s0, s1), sc, Tm, Rt, i_q_end, i_v_begin, perm, xo, o,
-                Y[i], r, rq)
+        cc = math.cos(y[2 * r + 2])
+        sn = math.sin(y[2 * r + 2])
+        dx, dyy = _delta(y, Tm, r)
+        Fx, Fy, nc = _hertz(dx, dyy, cc, sn, sc, ball)
+        have_out = True
+        _output(y, _speed(te, t0, T, s0, s1), sc, Rt, i_q_end, i_v_begin, perm, xo, o, Y[i], r,
+                rq, Fx, Fy, nc)
     return n_samples

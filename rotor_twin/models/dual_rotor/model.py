@@ -227,7 +227,7 @@ class DualRotor(DrivetrainModel):
         k = self._kd
         good = dr_block(y, float(t0), float(dt), int(n_samples), self.substeps(dt), float(speed0),
                         float(speed1), float(acc), k.sc, k.CT, k.GLT, k.GHT, k.M0, k.Tm,
-                        k.Rt, k.i_q_end, k.i_v_begin, k.perm, Y, 1e6)
+                        k.ball, k.Rt, k.i_q_end, k.i_v_begin, k.perm, Y, 1e6)
         t = t0 + dt * np.arange(1, n_samples + 1)
         if good < n_samples:
             raise DivergenceError(self.name, float(t[good]), "non-finite state")
