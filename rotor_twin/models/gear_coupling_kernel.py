@@ -4,8 +4,9 @@ The same integrator as the shared :func:`rotor_twin.integrate.rk4_capped.rk4_blo
 called with ``gc_rhs`` / ``gc_out`` / ``gc_hcap`` of :mod:`rotor_twin.models.gear_coupling_rotor`,
 written out for this model: the 5 SI states ``(x, y, x', y', Φ)`` and the four Runge–Kutta
 stages are scalar locals (the right-hand side is an ``inline="always"`` function returning a
-tuple), the parameters are read once per block, the step cap of ``gc_hcap`` is inlined and the
-13 output channels of ``gc_out`` are written straight into the output row; cos Φ and sin Φ are
+tuple), the parameters are read once per block, the step cap of ``gc_hcap`` is inlined (and
+skipped where the slip velocity is so far above sticking that it cannot bind) and the 13 output
+channels of ``gc_out`` are written straight into the output row; cos Φ and sin Φ are
 evaluated once per distinct angle (stages 2 and 3, and stage 4 with the next stage 1, share the
 angle at constant speed). Every floating-point operation is the one of the generic path, in the
 same order (no ``fastmath``), so the two agree to the last bit (``tests/test_gear_coupling_kernel.py`` checks outputs and step counts). The

@@ -288,9 +288,10 @@ def gc_jac(t, y, s, p, J):  # pragma: no cover
 def gc_hcap(t, y, s, p, dy):  # pragma: no cover
     """Largest stable RK4 step at state y: 2/λ_loc of the friction (for ``rk4_block_capped``).
 
-    Inlined, operation for operation, in :func:`~rotor_twin.models.gear_coupling_kernel.
-    gc_rk4_block` (the integrator of :meth:`GearCouplingRotor.advance`); this first-class form
-    is the reference the kernel is tested against.
+    Inlined in :func:`~rotor_twin.models.gear_coupling_kernel.gc_rk4_block` (the integrator of
+    :meth:`GearCouplingRotor.advance`, which skips it where the slip velocity is so far above
+    sticking that the cap exceeds 2 h_max); this first-class form is the reference the kernel is
+    tested against (same steps, bit for bit).
 
     The friction Jacobian J_w = F0 (g I + (g'/v) w wᵀ) has the rates F0 tanh(z)/(m v)
     across and F0 sech²(z)/(m v*) along w (z = v/v*), both ≤ F0/(m v*). They are evaluated at
