@@ -9,10 +9,10 @@ skipped where the slip velocity is so far above sticking that it cannot bind) an
 channels of ``gc_out`` are written straight into the output row; cos Φ and sin Φ are
 evaluated once per distinct angle (stages 2 and 3, and stage 4 with the next stage 1, share the
 angle at constant speed). Every floating-point operation is the one of the generic path, in the
-same order (no ``fastmath``), so the two agree to the last bit (``tests/test_gear_coupling_kernel.py`` checks outputs and step counts). The
-generic kernel keeps the stages in small arrays, and every stage goes through memory; here they
-stay in registers, which is what brings the kernel to plain-C speed (``benchmarks/bench_c_rk4.py``,
-``docs/performance.md``). The kernel calls its right-hand side directly, so it is
+same order (no ``fastmath``), so the two agree to the last bit
+(``tests/test_gear_coupling_kernel.py`` checks outputs and step counts). The generic kernel
+keeps the stages in small arrays, and every stage goes through memory; here they stay in
+registers, which is what brings the kernel to plain-C speed (``benchmarks/bench_c_rk4.py``). The kernel calls its right-hand side directly, so it is
 ``cache=True``: no numba compilation in a new process once the cache exists.
 
 If eq. (1) changes in ``gear_coupling_rotor.py`` (``gc_rhs``, ``_friction_gain``, ``gc_hcap``,
