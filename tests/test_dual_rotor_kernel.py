@@ -79,6 +79,16 @@ def test_constant_speed_C2_agrees_to_round_off(c2):
     assert _rel(Ya, Yc) > 100 * TOL
 
 
+def test_large_shaft_angles_agree(c2):
+    """After ~1 h at ω₁ (θ ≈ 7e5 rad) the kernel's rotated stage angles (constant speed) still
+    agree with cos/sin of the stage angle: the difference is the rounding of θ itself."""
+    m, y0, w = c2
+    y = y0.copy()
+    y[-3:] += 7e5 * np.array([1.0, m.params.lam, m.cage_ratio])
+    e_out, e_state = _compare(m, y, 3600.0, 400, 1e-4, w, w)
+    assert e_out < TOL and e_state < TOL, (e_out, e_state)
+
+
 def test_ramp_with_substeps_agrees_to_round_off(c2):
     """Speed ramp (tangential unbalance term, damping rebuilt per stage) and 3 substeps."""
     m, y0, w = c2

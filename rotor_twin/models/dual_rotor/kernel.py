@@ -68,7 +68,7 @@ def build(r: int, lam: float, cage: float, U_LP: float, phi_LP: float, U_HP: flo
           uLx: np.ndarray, uLy: np.ndarray, uHx: np.ndarray, uHy: np.ndarray, T: np.ndarray,
           R: np.ndarray) -> KernelData:
     """Kernel arrays from the reduced matrices (the arguments of :func:`.rhs.pack`)."""
-    rp = _pad(r, PAD)
+    rp = _pad(r + 2, PAD)  # two spare columns: T q' (the rate of Δ)
     rq = _pad(r, 4)
 
     def tr(A):
@@ -80,6 +80,8 @@ def build(r: int, lam: float, cage: float, U_LP: float, phi_LP: float, U_HP: flo
     M0[:r, :r] = -K.T
     # rows 2rq: fg (x = 1), 2rq+1..2rq+4: unbalance, 2rq+5, 2rq+6: −T0, −T1, 2rq+7: zero
     M0[2 * rq:2 * rq + 7, :r] = np.vstack([fg, uLx, uLy, uHx, uHy, -T[0], -T[1]])
+    M0[rq:rq + r, r] = T[0]      # a[r], a[r+1] = T q' = dΔ/dt
+    M0[rq:rq + r, r + 1] = T[1]
     # outputs
     n = R.shape[0]
     has_q = np.any(R[:, :r] != 0.0, axis=1)
@@ -179,84 +181,90 @@ def _accumulate(M, x, a, q0, q1, i0):  # pragma: no cover
 
 
 @njit(cache=True, inline="always")
-def _build_damping(M, CT, GLT, GHT, s, w2, r, rq, rp):  # pragma: no cover
-    """M[rq + k, i] = −(C + s G_L + ω₂ G_H)[i, k] (the element formula of ``dr_rhs``)."""
+def _build_damping(M, CT, GLT, GHT, s, w2, r, rq):  # pragma: no cover
+    """M[rq + k, i] = −(C + s G_L + ω₂ G_H)[i, k], i < r (the element formula of ``dr_rhs``)."""
     for k in range(r):
         Mk = M[rq + k]
         ck = CT[k]
         gl = GLT[k]
         gh = GHT[k]
-        for i in range(rp):
+        for i in range(r):
             Mk[i] = -(ck[i] + s * gl[i] + w2 * gh[i])
 
 
 @njit(cache=True, inline="always")
-def _stage(y, s, acc, sc, M, x, a, k, r, rq, rp, c1, s1, c2, s2, Fx, Fy):  # pragma: no cover
-    """k = f(y) at speed s, angular acceleration acc, as :func:`.rhs.dr_rhs`.
+def _stage(z, s, acc, sc, M, a, k, r, rq, c1, s1, c2, s2, Fx, Fy):  # pragma: no cover
+    """k = f(z) at speed s, angular acceleration acc, as :func:`.rhs.dr_rhs` (layout: dr_block).
 
-    (c1, s1), (c2, s2) are cos/sin of θ₁ + φ_L and θ₂ + φ_H, (Fx, Fy) the bearing force at y;
-    M's damping block is D(s).
+    (c1, s1), (c2, s2) are cos/sin of θ₁ + φ_L and θ₂ + φ_H, (Fx, Fy) the bearing force at z;
+    M's damping block is D(s). Writes the forcing entries of z (they are the tail of x) and
+    leaves T q' in a[r], a[r + 1].
     """
     lam = sc[S_LAM]
     w2 = lam * s
     UL = sc[S_UL]
     UH = sc[S_UH]
     acch = lam * acc
-    q = y[:r]
-    v = y[r:2 * r]
+    o = 2 * rq
+    z[o] = 1.0
+    z[o + 1] = UL * (s * s * c1 - acc * s1)
+    z[o + 2] = UL * (s * s * s1 + acc * c1)
+    z[o + 3] = UH * (w2 * w2 * c2 - acch * s2)
+    z[o + 4] = UH * (w2 * w2 * s2 + acch * c2)
+    z[o + 5] = Fx
+    z[o + 6] = Fy
+    # first tile initialises a (no zeroing pass), the others accumulate
+    x0 = z[0]
+    x1 = z[1]
+    x2 = z[2]
+    x3 = z[3]
+    m0 = M[0]
+    m1 = M[1]
+    m2 = M[2]
+    m3 = M[3]
+    for i in range(a.shape[0]):
+        a[i] = (m0[i] * x0 + m1[i] * x1) + (m2[i] * x2 + m3[i] * x3)
+    _accumulate(M, z, a, 4, o + N_FORCE, 0)
+    kv = k[rq:rq + r]
+    zv = z[rq:rq + r]
     for i in range(r):
-        x[i] = q[i]
-        x[rq + i] = v[i]
-    for i in range(rp):
-        a[i] = 0.0
-    xf = x[2 * rq:]
-    xf[0] = 1.0
-    xf[1] = UL * (s * s * c1 - acc * s1)
-    xf[2] = UL * (s * s * s1 + acc * c1)
-    xf[3] = UH * (w2 * w2 * c2 - acch * s2)
-    xf[4] = UH * (w2 * w2 * s2 + acch * c2)
-    xf[5] = Fx
-    xf[6] = Fy
-    _accumulate(M, x, a, 0, 2 * rq + N_FORCE, 0)
-    for i in range(r):
-        k[i] = v[i]
-        k[r + i] = a[i]
-    k[2 * r] = s
-    k[2 * r + 1] = w2
-    k[2 * r + 2] = sc[S_CAGE] * s
+        k[i] = zv[i]
+        kv[i] = a[i]
+    ka = k[o + N_FORCE:]
+    ka[0] = s
+    ka[1] = w2
+    ka[2] = sc[S_CAGE] * s
 
 
 @njit(cache=True, inline="always")
-def _output(y, s, sc, Rt, i_q_end, i_v_begin, perm, xo, o, row, r, rq, Fx, Fy,
+def _output(z, s, sc, Rt, i_q_end, i_v_begin, perm, o, row, rq, Fx, Fy,
             nc):  # pragma: no cover
-    """One output row, as :func:`.rhs.dr_out` ((Fx, Fy, nc): the bearing at y)."""
+    """One output row, as :func:`.rhs.dr_out` ((Fx, Fy, nc): the bearing at z)."""
     nlp = Rt.shape[1]
-    for i in range(r):
-        xo[i] = y[i]
-        xo[rq + i] = y[r + i]
     for i in range(nlp):
         o[i] = 0.0
-    _accumulate(Rt, xo, o[:i_q_end], 0, rq, 0)
-    _accumulate(Rt, xo, o[i_v_begin:], rq, 2 * rq, i_v_begin)
+    _accumulate(Rt, z, o[:i_q_end], 0, rq, 0)
+    _accumulate(Rt, z, o[i_v_begin:], rq, 2 * rq, i_v_begin)
     nl = perm.shape[0]
     for j in range(nl):
         row[perm[j]] = o[j]
     row[nl] = Fx
     row[nl + 1] = Fy
     row[nl + 2] = nc
-    row[nl + 3] = y[2 * r]
-    row[nl + 4] = y[2 * r + 1]
-    row[nl + 5] = y[2 * r + 2]
+    ia = 2 * rq + N_FORCE
+    row[nl + 3] = z[ia]
+    row[nl + 4] = z[ia + 1]
+    row[nl + 5] = z[ia + 2]
     row[nl + 6] = s
     row[nl + 7] = sc[S_LAM] * s
 
 
 @njit(cache=True, inline="always")
-def _trig(y, sc, r):  # pragma: no cover
-    """cos/sin of θ₁ + φ_L, θ₂ + φ_H and θ_c of the state y."""
-    a1 = y[2 * r] + sc[S_PL]
-    a2 = y[2 * r + 1] + sc[S_PH]
-    tc = y[2 * r + 2]
+def _trig(z, sc, ia):  # pragma: no cover
+    """cos/sin of θ₁ + φ_L, θ₂ + φ_H and θ_c (z[ia], z[ia + 1], z[ia + 2])."""
+    a1 = z[ia] + sc[S_PL]
+    a2 = z[ia + 1] + sc[S_PH]
+    tc = z[ia + 2]
     return (math.cos(a1), math.sin(a1), math.cos(a2), math.sin(a2), math.cos(tc),
             math.sin(tc))
 
@@ -278,30 +286,37 @@ def dr_block(y, t0, dt, n_samples, substeps, s0, s1, acc, sc, CT, GLT, GHT, M0, 
     samples (less than ``n_samples`` if a state became non-finite or left
     ``|y_k| <= bound``; nothing non-finite is written to ``Y``).
 
-    At constant speed (s0 == s1) the stage angles are θ + δ with δ = h/2 ω or h ω fixed for
-    the block, so cos/sin are taken once per step and rotated by the block's (cos, sin) δ;
-    the bearing force and cos/sin θ_c of an output state are reused by the next step.
+    Inside, the state is held in the padded layout z = (q, 0…, q', 0…, x-tail, θ₁, θ₂, θ_c)
+    whose head is the x of the fused product (no copies). Δ = T q is computed once per step;
+    the stages use Δ + c h T q'_prev, T q' coming out of the product. At constant speed
+    (s0 == s1) the stage angles are θ + δ with δ = h/2 ω or h ω fixed for the block, so cos/sin
+    are taken once per step and rotated by the block's (cos, sin) δ; the bearing force and
+    cos/sin θ_c of an output state are reused by the next step.
     """
     m = y.shape[0]
     r = (m - 3) // 2
-    rp = M0.shape[1]
     rq = (M0.shape[0] - N_FORCE) // 2
+    ia = 2 * rq + N_FORCE
+    nz = ia + 3
     lam = sc[S_LAM]
     cage = sc[S_CAGE]
     M = M0.copy()
-    x = np.zeros(M.shape[0])
-    a = np.zeros(rp)
-    xo = np.zeros(Rt.shape[0])
+    a = np.zeros(M0.shape[1])
     o = np.zeros(Rt.shape[1])
-    k1v = np.empty(m)
-    k2v = np.empty(m)
-    k3v = np.empty(m)
-    k4v = np.empty(m)
-    tmp = np.empty(m)
+    z = np.zeros(nz)
+    k1v = np.zeros(nz)
+    k2v = np.zeros(nz)
+    k3v = np.zeros(nz)
+    k4v = np.zeros(nz)
+    tmp = np.zeros(nz)
+    for i in range(r):
+        z[i] = y[i]
+        z[rq + i] = y[r + i]
+    for i in range(3):
+        z[ia + i] = y[2 * r + i]
     h = dt / substeps
     T = dt * n_samples
     const = s0 == s1
-    # rotations by the stage increments of the three angles at constant speed
     rh = np.empty(6)
     rf = np.empty(6)
     if const:
@@ -319,6 +334,8 @@ def dr_block(y, t0, dt, n_samples, substeps, s0, s1, acc, sc, CT, GLT, GHT, M0, 
     Fy = 0.0
     cc = 0.0
     sn = 0.0
+    dx = 0.0
+    dyy = 0.0
     for i in range(n_samples):
         for j in range(substeps):
             t = t0 + (i * substeps + j) * h
@@ -326,26 +343,28 @@ def dr_block(y, t0, dt, n_samples, substeps, s0, s1, acc, sc, CT, GLT, GHT, M0, 
             sm = _speed(t + 0.5 * h, t0, T, s0, s1)
             se = _speed(t + h, t0, T, s0, s1)
             if sa != s_built:
-                _build_damping(M, CT, GLT, GHT, sa, lam * sa, r, rq, rp)
+                _build_damping(M, CT, GLT, GHT, sa, lam * sa, r, rq)
                 s_built = sa
             # stage 1
-            a1 = y[2 * r] + sc[S_PL]
-            a2 = y[2 * r + 1] + sc[S_PH]
+            a1 = z[ia] + sc[S_PL]
+            a2 = z[ia + 1] + sc[S_PH]
             c1 = math.cos(a1)
             s1_ = math.sin(a1)
             c2 = math.cos(a2)
             s2 = math.sin(a2)
             if not have_out:
-                cc = math.cos(y[2 * r + 2])
-                sn = math.sin(y[2 * r + 2])
-                dx, dyy = _delta(y, Tm, r)
+                cc = math.cos(z[ia + 2])
+                sn = math.sin(z[ia + 2])
+                dx, dyy = _delta(z, Tm, r)
                 Fx, Fy, _ = _hertz(dx, dyy, cc, sn, sc, ball)
             have_out = False
-            _stage(y, sa, acc, sc, M, x, a, k1v, r, rq, rp, c1, s1_, c2, s2, Fx, Fy)
-            for q in range(m):
-                tmp[q] = y[q] + 0.5 * h * k1v[q]
+            _stage(z, sa, acc, sc, M, a, k1v, r, rq, c1, s1_, c2, s2, Fx, Fy)
+            ex = a[r]
+            ey = a[r + 1]
+            for q in range(nz):
+                tmp[q] = z[q] + 0.5 * h * k1v[q]
             if sm != s_built:
-                _build_damping(M, CT, GLT, GHT, sm, lam * sm, r, rq, rp)
+                _build_damping(M, CT, GLT, GHT, sm, lam * sm, r, rq)
                 s_built = sm
             # stage 2
             if const:
@@ -353,22 +372,24 @@ def dr_block(y, t0, dt, n_samples, substeps, s0, s1, acc, sc, CT, GLT, GHT, M0, 
                 c2h, s2h = _rot(c2, s2, rh[2], rh[3])
                 cch, snh = _rot(cc, sn, rh[4], rh[5])
             else:
-                c1h, s1h, c2h, s2h, cch, snh = _trig(tmp, sc, r)
-            dx, dyy = _delta(tmp, Tm, r)
-            Fx, Fy, _ = _hertz(dx, dyy, cch, snh, sc, ball)
-            _stage(tmp, sm, acc, sc, M, x, a, k2v, r, rq, rp, c1h, s1h, c2h, s2h, Fx, Fy)
-            for q in range(m):
-                tmp[q] = y[q] + 0.5 * h * k2v[q]
+                c1h, s1h, c2h, s2h, cch, snh = _trig(tmp, sc, ia)
+            Fx, Fy, _ = _hertz(dx + 0.5 * h * ex, dyy + 0.5 * h * ey, cch, snh, sc, ball)
+            _stage(tmp, sm, acc, sc, M, a, k2v, r, rq, c1h, s1h, c2h, s2h, Fx, Fy)
+            ex = a[r]
+            ey = a[r + 1]
+            for q in range(nz):
+                tmp[q] = z[q] + 0.5 * h * k2v[q]
             # stage 3 (same angles as stage 2 at constant speed)
             if not const:
-                c1h, s1h, c2h, s2h, cch, snh = _trig(tmp, sc, r)
-            dx, dyy = _delta(tmp, Tm, r)
-            Fx, Fy, _ = _hertz(dx, dyy, cch, snh, sc, ball)
-            _stage(tmp, sm, acc, sc, M, x, a, k3v, r, rq, rp, c1h, s1h, c2h, s2h, Fx, Fy)
-            for q in range(m):
-                tmp[q] = y[q] + h * k3v[q]
+                c1h, s1h, c2h, s2h, cch, snh = _trig(tmp, sc, ia)
+            Fx, Fy, _ = _hertz(dx + 0.5 * h * ex, dyy + 0.5 * h * ey, cch, snh, sc, ball)
+            _stage(tmp, sm, acc, sc, M, a, k3v, r, rq, c1h, s1h, c2h, s2h, Fx, Fy)
+            ex = a[r]
+            ey = a[r + 1]
+            for q in range(nz):
+                tmp[q] = z[q] + h * k3v[q]
             if se != s_built:
-                _build_damping(M, CT, GLT, GHT, se, lam * se, r, rq, rp)
+                _build_damping(M, CT, GLT, GHT, se, lam * se, r, rq)
                 s_built = se
             # stage 4
             if const:
@@ -376,21 +397,38 @@ def dr_block(y, t0, dt, n_samples, substeps, s0, s1, acc, sc, CT, GLT, GHT, M0, 
                 c2f, s2f = _rot(c2, s2, rf[2], rf[3])
                 ccf, snf = _rot(cc, sn, rf[4], rf[5])
             else:
-                c1f, s1f, c2f, s2f, ccf, snf = _trig(tmp, sc, r)
-            dx, dyy = _delta(tmp, Tm, r)
-            Fx, Fy, _ = _hertz(dx, dyy, ccf, snf, sc, ball)
-            _stage(tmp, se, acc, sc, M, x, a, k4v, r, rq, rp, c1f, s1f, c2f, s2f, Fx, Fy)
-            for q in range(m):
-                y[q] += h / 6.0 * (k1v[q] + 2.0 * k2v[q] + 2.0 * k3v[q] + k4v[q])
-        for q in range(m):
-            if not np.isfinite(y[q]) or abs(y[q]) > bound:
-                return i
+                c1f, s1f, c2f, s2f, ccf, snf = _trig(tmp, sc, ia)
+            Fx, Fy, _ = _hertz(dx + h * ex, dyy + h * ey, ccf, snf, sc, ball)
+            _stage(tmp, se, acc, sc, M, a, k4v, r, rq, c1f, s1f, c2f, s2f, Fx, Fy)
+            for q in range(nz):
+                z[q] += h / 6.0 * (k1v[q] + 2.0 * k2v[q] + 2.0 * k3v[q] + k4v[q])
+        bad = False
+        for q in range(r):
+            if (not np.isfinite(z[q]) or abs(z[q]) > bound or not np.isfinite(z[rq + q])
+                    or abs(z[rq + q]) > bound):
+                bad = True
+        for q in range(3):
+            if not np.isfinite(z[ia + q]) or abs(z[ia + q]) > bound:
+                bad = True
+        if bad:
+            _unpack(z, y, r, rq, ia)
+            return i
         te = t0 + (i + 1) * dt
-        cc = math.cos(y[2 * r + 2])
-        sn = math.sin(y[2 * r + 2])
-        dx, dyy = _delta(y, Tm, r)
+        cc = math.cos(z[ia + 2])
+        sn = math.sin(z[ia + 2])
+        dx, dyy = _delta(z, Tm, r)
         Fx, Fy, nc = _hertz(dx, dyy, cc, sn, sc, ball)
         have_out = True
-        _output(y, _speed(te, t0, T, s0, s1), sc, Rt, i_q_end, i_v_begin, perm, xo, o, Y[i], r,
-                rq, Fx, Fy, nc)
+        _output(z, _speed(te, t0, T, s0, s1), sc, Rt, i_q_end, i_v_begin, perm, o, Y[i], rq,
+                Fx, Fy, nc)
+    _unpack(z, y, r, rq, ia)
     return n_samples
+
+
+@njit(cache=True, inline="always")
+def _unpack(z, y, r, rq, ia):  # pragma: no cover
+    for i in range(r):
+        y[i] = z[i]
+        y[r + i] = z[rq + i]
+    for i in range(3):
+        y[2 * r + i] = z[ia + i]

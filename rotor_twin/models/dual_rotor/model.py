@@ -91,6 +91,7 @@ class DualRotor(DrivetrainModel):
                        Phi.T @ self.e_LPx, Phi.T @ self.e_LPy, Phi.T @ self.e_HPx,
                        Phi.T @ self.e_HPy, T, R)
         self._n_lin = R.shape[0]
+        self._i_dx = self.channel_index("dx_IS")
         self._kd: KernelData = build_kernel(
             r, P.lam, self.cage_ratio, P.U_LP, P.phi_LP, P.U_HP, P.phi_HP, P.Cb, P.n_exp,
             P.delta0, P.Nb, b.K, b.C, b.G_L, b.G_H, Phi.T @ self.f_g,
@@ -212,10 +213,11 @@ class DualRotor(DrivetrainModel):
         """Integrate one block with the model's compiled RK4 (:meth:`substeps` steps per sample).
 
         :func:`.kernel.dr_block` takes the same RK4 steps as the shared ``rk4_block`` driving
-        :func:`.rhs.dr_rhs` and reproduces it to round-off, about 4x faster (fused, vectorised
-        matrix products; see :mod:`.kernel`). The angular acceleration s' = (speed1 − speed0)/(n dt) of the block enters the
-        tangential unbalance term. Raises :class:`DivergenceError` on non-finite states or
-        when |Δ| of the inter-shaft bearing exceeds ``x_max``.
+        :func:`.rhs.dr_rhs` / :func:`.rhs.dr_out` and reproduces it to round-off, ~4x faster
+        (fused vectorised matrix products, see :mod:`.kernel`). The angular acceleration
+        s' = (speed1 − speed0)/(n dt) of the block enters the tangential unbalance term. Raises
+        :class:`DivergenceError` on non-finite states or when |Δ| of the inter-shaft bearing
+        exceeds ``x_max``.
         """
         if state.shape != (self.n_state,):
             raise ValueError(f"state: must have shape ({self.n_state},) (got {state.shape})")
@@ -231,7 +233,7 @@ class DualRotor(DrivetrainModel):
         t = t0 + dt * np.arange(1, n_samples + 1)
         if good < n_samples:
             raise DivergenceError(self.name, float(t[good]), "non-finite state")
-        i_dx = self.channel_index("dx_IS")
+        i_dx = self._i_dx
         big = np.hypot(Y[:, i_dx], Y[:, i_dx + 1]) > self.params.x_max
         if big.any():
             i = int(np.argmax(big))
