@@ -12,8 +12,9 @@ angle at constant speed). Every floating-point operation is the one of the gener
 same order (no ``fastmath``), so the two agree to the last bit
 (``tests/test_gear_coupling_kernel.py`` checks outputs and step counts). The generic kernel
 keeps the stages in small arrays, and every stage goes through memory; here they stay in
-registers, which is what brings the kernel to plain-C speed (``benchmarks/bench_c_rk4.py``). The kernel calls its right-hand side directly, so it is
-``cache=True``: no numba compilation in a new process once the cache exists.
+registers, which is what brings the kernel to plain-C speed (``benchmarks/bench_c_rk4.py``).
+The kernel calls its right-hand side directly, so it is ``cache=True``: no numba compilation in
+a new process once the cache exists.
 
 If eq. (1) changes in ``gear_coupling_rotor.py`` (``gc_rhs``, ``_friction_gain``, ``gc_hcap``,
 ``gc_out``) it must change here too; the agreement test fails otherwise.
