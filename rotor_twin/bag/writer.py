@@ -92,7 +92,16 @@ def qos_yaml(profiles: list[dict[str, Any]]) -> str:
     """The YAML text rosbag2 stores in an MCAP channel's ``offered_qos_profiles``."""
     if not profiles:
         return ""
-    return yaml.safe_dump(profiles, default_flow_style=False, sort_keys=False).strip()
+    return _dump_yaml(profiles).strip()
+
+
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+"""libyaml's emitter where PyYAML has it (10x faster than the pure-Python one; the metadata
+file is rewritten at every flush of a recording)."""
+
+
+def _dump_yaml(data: Any) -> str:
+    return yaml.dump(data, Dumper=_DUMPER, default_flow_style=False, sort_keys=False)
 
 
 @dataclass(frozen=True)
@@ -153,7 +162,7 @@ def write_metadata(bag_dir: str | os.PathLike[str], metadata: Mapping[str, Any],
     """Write ``metadata.yaml`` atomically (temporary file, then rename); return its path."""
     path = Path(bag_dir) / METADATA_FILE
     tmp = path.with_name(METADATA_FILE + ".tmp")
-    text = yaml.safe_dump(dict(metadata), default_flow_style=False, sort_keys=False)
+    text = _dump_yaml(dict(metadata))
     with open(tmp, "w", encoding="utf-8") as f:
         f.write(text)
         if fsync:
