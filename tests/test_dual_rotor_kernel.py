@@ -118,3 +118,19 @@ def test_non_finite_state_raises_divergence(c2):
     y[3] = np.nan
     with pytest.raises(DivergenceError):
         m.advance(y, 0.0, 10, 1e-4, w, w)
+
+
+def test_x_max_divergence_reports_the_first_sample_beyond_the_bound(c2):
+    """The |Δ| > x_max check (now inside the kernel) fires at the sample the old check found."""
+    m, y0, w = c2
+    Ya = _old_advance(m, y0.copy(), 0.0, 300, 1e-4, w, w)
+    i = m.channel_index("dx_IS")
+    d = np.hypot(Ya[:, i], Ya[:, i + 1])
+    x_max = 0.5 * (d[:5].max() + d.max())
+    first = int(np.argmax(d > x_max))
+    assert first >= 5
+    tight = DualRotor(DualRotorParams(x_max=x_max))
+    with pytest.raises(DivergenceError) as err:
+        tight.advance(y0.copy(), 0.0, 300, 1e-4, w, w)
+    assert err.value.t == pytest.approx(1e-4 * (first + 1), abs=1e-12)
+    m.advance(y0.copy(), 0.0, 300, 1e-4, w, w)  # the nominal bound is not reached

@@ -11,15 +11,24 @@ reorganised, so the two agree to round-off (``tests/test_dual_rotor_kernel.py``)
 * **One fused product.** q'' = M x with x = (q, q', 1, f_Lx, f_Ly, f_Hx, f_Hy, F_x, F_y) and
   M = [−K; −D; Φᵀf_g; u_Lx; u_Ly; u_Hx; u_Hy; −T₀; −T₁] stored transposed (one contiguous
   row per entry of x, zero padded), accumulated four entries of x at a time over all r rows:
-  the compiler vectorises this loop without reassociating any sum (no ``fastmath``).
-  (Not used: Φᵀ K Φ = diag(ω_r²) − k_ref TᵀT would replace the stiffness product by r
-  products, but the ~1e-13 max|K| off-diagonal residual of the Rayleigh–Ritz step is a
-  ~1e-10 relative perturbation of the lowest modes: outside round-off of the old path.)
+  the compiler vectorises this loop without reassociating any sum (no ``fastmath``). Two
+  spare columns give T q' = dΔ/dt, so the stage displacements Δ = T q follow from the step's
+  Δ without their own products. (Not used: Φᵀ K Φ = diag(ω_r²) − k_ref TᵀT would replace the
+  stiffness product by r products, but the ~1e-13 max|K| off-diagonal residual of the
+  Rayleigh–Ritz step is a ~1e-10 relative perturbation of the lowest modes: beyond the
+  round-off agreement with the old path.)
+* **No copies.** The state is held in a padded layout whose head is x itself; the stage
+  vectors and the output product use the same layout.
 * **Outputs.** The rows R of the linear channels are reordered (displacement only, both,
   velocity only) and stored transposed, so the displacement columns update only the first
-  rows and the velocity columns only the last ones (zero blocks skipped).
-* **Bearing.** cos/sin(2π/N_b) of the ball loop are computed once per block, and
-  δ^1.5 = δ √δ when n = 3/2 (a correctly rounded square root instead of ``pow``).
+  rows and the velocity columns only the last ones (zero blocks skipped). The bearing force
+  of an output state is reused by the next step's first stage.
+* **Trigonometry.** At constant speed the stage angles are θ + δ with δ fixed per block, so
+  cos/sin are taken once per step and rotated by (cos, sin) δ (the difference to cos/sin of
+  the rounded stage angle is the rounding of θ: 2e-11 relative after θ = 7e5 rad, ~1 h).
+* **Bearing.** Ball angles from a table of cos/sin(2π j/N_b) and the angle-sum formula
+  (no serial recurrence), and δ^1.5 = δ √δ when n = 3/2 (a correctly rounded square root
+  instead of ``pow``).
 * The kernel calls its right-hand side directly (not through a function argument), so it is
   ``cache=True``: no per-process compilation.
 """
@@ -278,13 +287,14 @@ def _speed(t: float, t0: float, T: float, s0: float, s1: float) -> float:  # pra
 
 @njit(cache=True)
 def dr_block(y, t0, dt, n_samples, substeps, s0, s1, acc, sc, CT, GLT, GHT, M0, Tm, ball, Rt,
-             i_q_end, i_v_begin, perm, Y, bound):  # pragma: no cover
+             i_q_end, i_v_begin, perm, Y, bound, i_d, d_max, first_big):  # pragma: no cover
     """RK4 block of the reduced dual rotor with the contract of ``rk4_block``.
 
     Same steps and stage speeds as ``rk4_block(dr_rhs, dr_out, ...)``; ``y`` (2r+3) is updated
     in place, row i of ``Y`` receives the outputs at t0 + (i+1) dt. Returns the number of good
     samples (less than ``n_samples`` if a state became non-finite or left
-    ``|y_k| <= bound``; nothing non-finite is written to ``Y``).
+    ``|y_k| <= bound``; nothing non-finite is written to ``Y``). ``first_big[0]`` receives the
+    first row whose channels (i_d, i_d + 1) have a norm > ``d_max`` (−1: none).
 
     Inside, the state is held in the padded layout z = (q, 0…, q', 0…, x-tail, θ₁, θ₂, θ_c)
     whose head is the x of the fused product (no copies). Δ = T q is computed once per step;
@@ -330,6 +340,7 @@ def dr_block(y, t0, dt, n_samples, substeps, s0, s1, acc, sc, CT, GLT, GHT, M0, 
             rf[2 * q + 1] = math.sin(df)
     s_built = math.nan
     have_out = False
+    first_big[0] = -1
     Fx = 0.0
     Fy = 0.0
     cc = 0.0
@@ -419,8 +430,11 @@ def dr_block(y, t0, dt, n_samples, substeps, s0, s1, acc, sc, CT, GLT, GHT, M0, 
         dx, dyy = _delta(z, Tm, r)
         Fx, Fy, nc = _hertz(dx, dyy, cc, sn, sc, ball)
         have_out = True
-        _output(z, _speed(te, t0, T, s0, s1), sc, Rt, i_q_end, i_v_begin, perm, o, Y[i], rq,
+        row = Y[i]
+        _output(z, _speed(te, t0, T, s0, s1), sc, Rt, i_q_end, i_v_begin, perm, o, row, rq,
                 Fx, Fy, nc)
+        if first_big[0] < 0 and math.hypot(row[i_d], row[i_d + 1]) > d_max:
+            first_big[0] = i
     _unpack(z, y, r, rq, ia)
     return n_samples
 

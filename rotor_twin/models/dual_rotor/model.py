@@ -92,6 +92,8 @@ class DualRotor(DrivetrainModel):
                        Phi.T @ self.e_HPy, T, R)
         self._n_lin = R.shape[0]
         self._i_dx = self.channel_index("dx_IS")
+        self._first_big = np.zeros(1, dtype=np.int64)
+        self._h = self.step_size()
         self._kd: KernelData = build_kernel(
             r, P.lam, self.cage_ratio, P.U_LP, P.phi_LP, P.U_HP, P.phi_HP, P.Cb, P.n_exp,
             P.delta0, P.Nb, b.K, b.C, b.G_L, b.G_H, Phi.T @ self.f_g,
@@ -194,7 +196,7 @@ class DualRotor(DrivetrainModel):
 
     def substeps(self, dt: float) -> int:
         """RK4 substeps per output interval ``dt`` (from :meth:`step_size`)."""
-        return max(1, int(math.ceil(dt / self.step_size() - 1e-9)))
+        return max(1, int(math.ceil(dt / self._h - 1e-9)))
 
     def initial_state(self) -> np.ndarray:
         """Static equilibrium under gravity (cage-averaged contact), at rest, angles 0."""
@@ -227,17 +229,16 @@ class DualRotor(DrivetrainModel):
         Y = np.empty((n_samples, len(self._channels)))
         y = np.ascontiguousarray(state, dtype=np.float64)
         k = self._kd
+        big = self._first_big
         good = dr_block(y, float(t0), float(dt), int(n_samples), self.substeps(dt), float(speed0),
                         float(speed1), float(acc), k.sc, k.CT, k.GLT, k.GHT, k.M0, k.Tm,
-                        k.ball, k.Rt, k.i_q_end, k.i_v_begin, k.perm, Y, 1e6)
+                        k.ball, k.Rt, k.i_q_end, k.i_v_begin, k.perm, Y, 1e6, self._i_dx,
+                        self.params.x_max, big)
         t = t0 + dt * np.arange(1, n_samples + 1)
         if good < n_samples:
             raise DivergenceError(self.name, float(t[good]), "non-finite state")
-        i_dx = self._i_dx
-        big = np.hypot(Y[:, i_dx], Y[:, i_dx + 1]) > self.params.x_max
-        if big.any():
-            i = int(np.argmax(big))
-            raise DivergenceError(self.name, float(t[i]),
+        if big[0] >= 0:
+            raise DivergenceError(self.name, float(t[big[0]]),
                                   f"|Δ| of the inter-shaft bearing > x_max = {self.params.x_max:g} m")
         if y is not state:
             state[:] = y
