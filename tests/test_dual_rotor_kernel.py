@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from rotor_twin.config import load_scenario
-from rotor_twin.integrate.rk4 import rk4_block
+from rotor_twin.integrate.rk4 import benettin, rk4_block
 from rotor_twin.models.base import DivergenceError
 from rotor_twin.models.dual_rotor import DualRotor, DualRotorParams
-from rotor_twin.models.dual_rotor.rhs import H_ACC, dr_out, dr_rhs
+from rotor_twin.models.dual_rotor.rhs import H_ACC, dr_jac, dr_out, dr_rhs
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
 TOL = 1e-9
@@ -134,3 +134,30 @@ def test_x_max_divergence_reports_the_first_sample_beyond_the_bound(c2):
         tight.advance(y0.copy(), 0.0, 300, 1e-4, w, w)
     assert err.value.t == pytest.approx(1e-4 * (first + 1), abs=1e-12)
     m.advance(y0.copy(), 0.0, 300, 1e-4, w, w)  # the nominal bound is not reached
+
+
+@pytest.mark.parametrize("params", [{}, {"n_exp": 1.4, "n_modes": 11, "Nb": 9, "g": 9.81,
+                                         "delta0": 2e-6}])
+def test_lyapunov_kernel_reproduces_the_shared_benettin(params):
+    """DualRotor.lyapunov (kernel.dr_benettin) against the shared benettin(dr_rhs, dr_jac)."""
+    m = DualRotor(DualRotorParams(**params))
+    w = 205.7
+    y0 = m.initial_state()
+    m.advance(y0, -0.2, 2000, 1e-4, w, w)
+    h = m.step_size()
+    n = 1500
+    v0 = np.zeros(m.n_state)
+    v0[:2 * m.r] = 1.0
+    p = m._p.copy()
+    p[H_ACC] = 0.0
+    ya = y0.copy()
+    lam_old, ok = benettin(dr_rhs, dr_jac, ya, 0.0, h, n, 50, p, w, v0)
+    assert ok
+    yb = y0.copy()
+    lam_new = m.lyapunov(yb, 0.0, n * h, w)
+    assert abs(lam_new - lam_old) < TOL * abs(lam_old), (lam_new, lam_old)
+    r = m.r
+    assert np.max(np.abs(ya[:2 * r] - yb[:2 * r])) < TOL * np.max(np.abs(ya[:2 * r]))
+    assert np.max(np.abs(ya[2 * r:] - yb[2 * r:])) < TOL * np.max(np.abs(ya[2 * r:]))
+    # and it can fail: another speed gives another exponent
+    assert abs(m.lyapunov(y0.copy(), 0.0, n * h, w + 20.0) - lam_old) > 1e-6 * abs(lam_old)

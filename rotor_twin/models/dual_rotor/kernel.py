@@ -446,3 +446,162 @@ def _unpack(z, y, r, rq, ia):  # pragma: no cover
         y[r + i] = z[rq + i]
     for i in range(3):
         y[2 * r + i] = z[ia + i]
+
+
+# ---------------------------------------------------------------------- tangent dynamics
+@njit(cache=True, inline="always")
+def _hertz_tangent(dx, dyy, cth, sth, sc, ball):  # pragma: no cover
+    """Bearing force, its 2x2 derivative ∂F/∂Δ and ∂F/∂θ_c (:mod:`.bearing`, table angles).
+
+    Returns (F_x, F_y, J_xx, J_xy, J_yy, G_x, G_y) as ``hertz_force_jac`` and
+    ``hertz_force_dtheta`` (J is symmetric).
+    """
+    Cb = sc[S_CB]
+    n_exp = sc[S_N]
+    delta0 = sc[S_D0]
+    fx = 0.0
+    fy = 0.0
+    jxx = 0.0
+    jxy = 0.0
+    jyy = 0.0
+    gx = 0.0
+    gy = 0.0
+    bc = ball[0]
+    bs = ball[1]
+    for j in range(bc.shape[0]):
+        c = cth * bc[j] - sth * bs[j]
+        s = sth * bc[j] + cth * bs[j]
+        d = dx * c + dyy * s - delta0
+        if d > 0.0:
+            dn1 = d**(n_exp - 1.0)
+            f = Cb * dn1 * d
+            fx += f * c
+            fy += f * s
+            kk = Cb * n_exp * dn1
+            jxx += kk * c * c
+            jxy += kk * c * s
+            jyy += kk * s * s
+            dd = -dx * s + dyy * c
+            a = kk * dd
+            gx += a * c - f * s
+            gy += a * s + f * c
+    return fx, fy, jxx, jxy, jyy, gx, gy
+
+
+@njit(cache=True, inline="always")
+def _tangent_stages(z, zv, s, acc, sc, M, Tm, ball, a, k, kv, r, rq):  # pragma: no cover
+    """k = f(z) and kv = J(z) zv (the Jacobian of :func:`.rhs.dr_jac` applied to zv).
+
+    J zv has the structure of f: the same product M x with x = (v_q, v_q', 0, ∂f_L/∂θ₁ v_θ₁,
+    ∂f_H/∂θ₂ v_θ₂, ∂F/∂Δ T v_q + ∂F/∂θ_c v_θc), and zero angle rates.
+    """
+    ia = 2 * rq + N_FORCE
+    lam = sc[S_LAM]
+    w2 = lam * s
+    acch = lam * acc
+    UL = sc[S_UL]
+    UH = sc[S_UH]
+    c1, s1, c2, s2, cc, sn = _trig(z, sc, ia)
+    dx, dyy = _delta(z, Tm, r)
+    Fx, Fy, jxx, jxy, jyy, gx, gy = _hertz_tangent(dx, dyy, cc, sn, sc, ball)
+    _stage(z, s, acc, sc, M, a, k, r, rq, c1, s1, c2, s2, Fx, Fy)
+    ux, uy = _delta(zv, Tm, r)
+    vl = zv[ia]
+    vh = zv[ia + 1]
+    vc = zv[ia + 2]
+    o = 2 * rq
+    zv[o] = 0.0
+    zv[o + 1] = UL * (-s * s * s1 - acc * c1) * vl
+    zv[o + 2] = UL * (s * s * c1 - acc * s1) * vl
+    zv[o + 3] = UH * (-w2 * w2 * s2 - acch * c2) * vh
+    zv[o + 4] = UH * (w2 * w2 * c2 - acch * s2) * vh
+    zv[o + 5] = jxx * ux + jxy * uy + gx * vc
+    zv[o + 6] = jxy * ux + jyy * uy + gy * vc
+    for i in range(a.shape[0]):
+        a[i] = 0.0
+    _accumulate(M, zv, a, 0, o + N_FORCE, 0)
+    for i in range(r):
+        kv[i] = zv[rq + i]
+        kv[rq + i] = a[i]
+    kv[ia] = 0.0
+    kv[ia + 1] = 0.0
+    kv[ia + 2] = 0.0
+
+
+@njit(cache=True, inline="always")
+def _norm2(v, r, rq, ia):  # pragma: no cover
+    """Σ v_k² over the state entries of the padded layout (in the order q, q', angles)."""
+    acc = 0.0
+    for i in range(r):
+        acc += v[i] * v[i]
+    for i in range(r):
+        acc += v[rq + i] * v[rq + i]
+    for i in range(3):
+        acc += v[ia + i] * v[ia + i]
+    return acc
+
+
+@njit(cache=True)
+def dr_benettin(y, h, n_steps, renorm_every, s, v0, sc, CT, GLT, GHT, M0, Tm,
+                ball):  # pragma: no cover
+    """Largest Lyapunov exponent: ``benettin(dr_rhs, dr_jac, ...)`` of :mod:`rotor_twin.integrate.rk4`.
+
+    RK4 on the state and one tangent vector at constant speed ``s`` (no angular
+    acceleration), renormalised every ``renorm_every`` steps; returns ``(lambda, finite)``
+    and advances ``y`` in place, as the shared integrator (same steps, sums reordered).
+    """
+    m = y.shape[0]
+    r = (m - 3) // 2
+    rq = (M0.shape[0] - N_FORCE) // 2
+    ia = 2 * rq + N_FORCE
+    nz = ia + 3
+    M = M0.copy()
+    _build_damping(M, CT, GLT, GHT, s, sc[S_LAM] * s, r, rq)
+    a = np.zeros(M0.shape[1])
+    z = np.zeros(nz)
+    v = np.zeros(nz)
+    ky = np.zeros((4, nz))
+    kv = np.zeros((4, nz))
+    ty = np.zeros(nz)
+    tv = np.zeros(nz)
+    for i in range(r):
+        z[i] = y[i]
+        z[rq + i] = y[r + i]
+        v[i] = v0[i]
+        v[rq + i] = v0[r + i]
+    for i in range(3):
+        z[ia + i] = y[2 * r + i]
+        v[ia + i] = v0[2 * r + i]
+    nv = math.sqrt(_norm2(v, r, rq, ia))
+    for q in range(nz):
+        v[q] /= nv
+    acc = 0.0
+    for i in range(n_steps):
+        _tangent_stages(z, v, s, 0.0, sc, M, Tm, ball, a, ky[0], kv[0], r, rq)
+        for q in range(nz):
+            ty[q] = z[q] + 0.5 * h * ky[0, q]
+            tv[q] = v[q] + 0.5 * h * kv[0, q]
+        _tangent_stages(ty, tv, s, 0.0, sc, M, Tm, ball, a, ky[1], kv[1], r, rq)
+        for q in range(nz):
+            ty[q] = z[q] + 0.5 * h * ky[1, q]
+            tv[q] = v[q] + 0.5 * h * kv[1, q]
+        _tangent_stages(ty, tv, s, 0.0, sc, M, Tm, ball, a, ky[2], kv[2], r, rq)
+        for q in range(nz):
+            ty[q] = z[q] + h * ky[2, q]
+            tv[q] = v[q] + h * kv[2, q]
+        _tangent_stages(ty, tv, s, 0.0, sc, M, Tm, ball, a, ky[3], kv[3], r, rq)
+        for q in range(nz):
+            z[q] += h / 6.0 * (ky[0, q] + 2.0 * ky[1, q] + 2.0 * ky[2, q] + ky[3, q])
+            v[q] += h / 6.0 * (kv[0, q] + 2.0 * kv[1, q] + 2.0 * kv[2, q] + kv[3, q])
+        if (i + 1) % renorm_every == 0:
+            nv = math.sqrt(_norm2(v, r, rq, ia))
+            if not np.isfinite(nv) or nv == 0.0:
+                _unpack(z, y, r, rq, ia)
+                return 0.0, False
+            acc += math.log(nv)
+            for q in range(nz):
+                v[q] /= nv
+    nv = math.sqrt(_norm2(v, r, rq, ia))
+    acc += math.log(nv)
+    _unpack(z, y, r, rq, ia)
+    return acc / (n_steps * h), True

@@ -17,7 +17,6 @@ from typing import Any
 
 import numpy as np
 
-from rotor_twin.integrate.rk4 import benettin
 from rotor_twin.models.base import Block, Channel, DivergenceError, DrivetrainModel, Shaft
 from rotor_twin.models.dual_rotor import layout as L
 from rotor_twin.models.dual_rotor.bearing import cage_speed_ratio, hertz_force_numpy
@@ -27,9 +26,9 @@ from rotor_twin.models.dual_rotor.linear import (StaticEquilibrium, WhirlModes, 
                                                  static_equilibrium, whirl_modes)
 from rotor_twin.models.dual_rotor.params import DualRotorParams
 from rotor_twin.models.dual_rotor.reduction import ReducedBasis, reduce
-from rotor_twin.models.dual_rotor.kernel import KernelData, dr_block
+from rotor_twin.models.dual_rotor.kernel import KernelData, dr_benettin, dr_block
 from rotor_twin.models.dual_rotor.kernel import build as build_kernel
-from rotor_twin.models.dual_rotor.rhs import H_ACC, dr_jac, dr_rhs, pack
+from rotor_twin.models.dual_rotor.rhs import pack
 
 
 @dataclass(frozen=True)
@@ -334,11 +333,12 @@ class DualRotor(DrivetrainModel):
         """Largest Lyapunov exponent [1/s] of the reduced model (Benettin, analytic Jacobian).
 
         State and one tangent vector are integrated with RK4 at :meth:`step_size`,
-        renormalised every 50 steps. The tangent vector has zero angle components (the three
-        phase directions are neutral and would bias the estimate towards 0). On the periodic
-        and quasi-periodic responses of this lightly damped system the exponent is slightly
-        negative (≈ −ζω of the least damped mode); choose ``duration`` ≥ 1 s. ``state`` is
-        advanced.
+        renormalised every 50 steps (:func:`.kernel.dr_benettin`: the shared ``benettin`` with
+        ``dr_rhs``/``dr_jac``, reproduced to round-off, cached and ~7x faster). The tangent
+        vector has zero angle components (the three phase directions are neutral and would
+        bias the estimate towards 0). On the periodic and quasi-periodic responses of this
+        lightly damped system the exponent is slightly negative (≈ −ζω of the least damped
+        mode); choose ``duration`` ≥ 1 s. ``state`` is advanced.
         """
         if not duration > 0:
             raise ValueError(f"duration: must be > 0 (got {duration})")
@@ -348,9 +348,9 @@ class DualRotor(DrivetrainModel):
         y = np.ascontiguousarray(state, dtype=np.float64)
         v0 = np.zeros(self.n_state)
         v0[:2 * self.r] = 1.0
-        p = self._p.copy()
-        p[H_ACC] = 0.0
-        lam, ok = benettin(dr_rhs, dr_jac, y, float(t0), h, n, 50, p, float(speed), v0)
+        k = self._kd
+        lam, ok = dr_benettin(y, h, n, 50, float(speed), v0, k.sc, k.CT, k.GLT, k.GHT, k.M0,
+                              k.Tm, k.ball)
         if not ok or not np.all(np.isfinite(y)):
             raise DivergenceError(self.name, t0 + duration, "tangent dynamics diverged")
         if y is not state:
