@@ -4,9 +4,14 @@
 contact regions in scalar locals, cached compilation). The generic path
 ``rkb5_event_block(gp_rhs, gp_out, ..., locate=True)`` of ``rotor_twin.integrate.events`` is
 what Benettin's tangent integration still builds on. From the same state both must give the
-same outputs and the same number of located clearance-edge crossings: on every scenario (the
-chaotic ones over a short span), along a speed ramp, with the load fluctuation F_o switched on
-and without clearances; a non-finite state must stop both at the same sample.
+same outputs to round-off and the same number of located clearance-edge crossings: on every
+scenario (the chaotic ones over a short span: round-off grows there), along a speed ramp (where
+the kernel is the generic arithmetic exactly), with the load fluctuation F_o switched on and
+without clearances; a non-finite state must stop both at the same sample. At constant speed the
+kernel rotates the STE phase between the RKB5 nodes instead of calling sin() per stage, the only
+difference (round-off: < 1e-10 over 3000 samples of the periodic scenarios).
+``first_exit`` (edge crossing on the Hermite cubic, rewritten without a heap array) is
+checked against the array version it replaced.
 """
 from __future__ import annotations
 
@@ -44,7 +49,7 @@ def _both(m: GearPair, y0: np.ndarray, n: int, dt: float, w0: float, w1: float,
     return res
 
 
-def _assert_same(res, rtol: float = 1e-12) -> None:
+def _assert_same(res, rtol: float = 1e-10) -> None:
     (ga, ea, Ya, ya), (gb, eb, Yb, yb) = res
     assert (ga, ea) == (gb, eb)
     scale = np.max(np.abs(Ya[:ga]), axis=0) + 1e-300
@@ -60,12 +65,30 @@ def test_kernel_equals_generic_event_rkb5_on_every_scenario(name):
     y = m.initial_state()
     m.strobe(y, w, 200)  # past the transient
     dt = 1e-4 * m.params.omega_n  # 10 kHz output
-    n = 300 if "chaos" in name else 1000  # chaotic: a short span (round-off would grow)
+    n = 100 if "chaos" in name else 3000  # chaotic: a short span (round-off grows there)
     res = _both(m, y, n, dt, w, w, t0=3.0)
     assert res[0][0] == n
     if name != "gear_pair_period1":
         assert res[0][1] > 0  # the span does cross clearance edges
-    _assert_same(res)
+    _assert_same(res, rtol=1e-9 if "chaos" in name else 1e-10)
+
+
+def test_kernel_without_rotation_is_the_generic_arithmetic_over_a_chaotic_second():
+    """rotate=False (used by strobe): the generic numbers to the last bit; on the chaotic
+    scenario over 1 s (thousands of edge crossings) any round-off difference would grow to O(1)."""
+    m = load_scenario(CONFIG / "gear_pair_chaos.yaml").make_model()
+    w = m.params.omega_i
+    y = m.initial_state()
+    m.strobe(y, w, 200)
+    dt = 1e-4 * m.params.omega_n
+    sub = m.substeps(1e-4, m.omega_to_speed(w))
+    ya, yb = y.copy(), y.copy()
+    Ya, Yb = np.empty((10000, N_OUT)), np.empty((10000, N_OUT))
+    ra = rkb5_event_block(gp_rhs, gp_out, ya, _POS, _VEL, m._lo, m._hi, 0.0, dt, 10000, sub,
+                          m._p, w, w, Ya, _BOUND, True)
+    rb = gp_rkb5_block(yb, 0.0, dt, 10000, sub, m._p, w, w, Yb, False)
+    assert ra == rb and ra[1] > 1000
+    assert np.max(np.abs(Ya - Yb) / (np.max(np.abs(Ya), axis=0) + 1e-300)) < 1e-13
 
 
 def test_kernel_equals_generic_along_a_speed_ramp_with_load_fluctuation():
@@ -74,7 +97,7 @@ def test_kernel_equals_generic_along_a_speed_ramp_with_load_fluctuation():
     m.strobe(y, 1.0, 100)
     res = _both(m, y, 800, 0.5, 0.9, 1.2)
     assert res[0][0] == 800 and res[0][1] > 10
-    _assert_same(res)
+    _assert_same(res, rtol=1e-13)  # a ramp: the generic arithmetic, to the last bits
     # the mesh phase integrates the ramp: φ(end) - φ(0) = mean ω × span
     phi = res[1][2][:, 17]
     assert abs(phi[-1] - y[6] - 0.5 * (0.9 + 1.2) * 800 * 0.5) < 1e-9 * phi[-1]
@@ -101,7 +124,8 @@ def test_kernel_stops_at_the_same_sample_on_a_non_finite_state():
 def test_advance_and_strobe_equal_the_generic_path():
     m = GearPair(GearPairParams(F_Ro=0.02, F_d=0.02, F_p=0.02))
     w = 1.1
-    # strobe: one generic block per excitation period (regions re-read at each period start)
+    # strobe: one generic block per excitation period (regions re-read at each period start),
+    # bit for bit (strobe does not rotate the phase)
     ya = m.initial_state()
     yg = ya.copy()
     P = m.strobe(ya, w, 40, n_per=8, substeps=4)
@@ -109,7 +133,7 @@ def test_advance_and_strobe_equal_the_generic_path():
     for k in range(40):
         assert rkb5_event_block(gp_rhs, gp_out, yg, _POS, _VEL, m._lo, m._hi, 0.0,
                                 2 * math.pi / w / 8, 8, 4, m._p, w, w, Y, _BOUND, True)[0] == 8
-        assert np.max(np.abs(P[k] - yg) / (np.abs(yg) + 1.0)) < 1e-12
+        assert np.max(np.abs(P[k] - yg) / (np.abs(yg) + 1.0)) < 1e-13  # no rotation
     # advance: SI in and out, the generic kernel on the dimensionless time
     speed = m.omega_to_speed(w)
     dt = m.strobe_period(speed) / 8
@@ -118,8 +142,8 @@ def test_advance_and_strobe_equal_the_generic_path():
     wn = m.params.omega_n
     (_, _, Yg, yend), _ = _both(m, ya, 320, dt * wn, w, w, t0=0.5 * wn,
                                 sub=m.substeps(dt, speed))
-    assert np.max(np.abs(blk.y - Yg) / (np.max(np.abs(Yg), axis=0) + 1e-300)) < 1e-12
-    assert np.max(np.abs(y - yend) / (np.abs(yend) + 1.0)) < 1e-12
+    assert np.max(np.abs(blk.y - Yg) / (np.max(np.abs(Yg), axis=0) + 1e-300)) < 1e-10
+    assert np.max(np.abs(y - yend) / (np.abs(yend) + 1.0)) < 1e-10
 
 
 def _first_exit_reference(x0, d0, x1, d1, level, sgn):

@@ -443,6 +443,77 @@ def _gp_step(y, h, sa, sdot, md, mp, mr, c, fo):  # pragma: no cover
             y6 + h * (7.0 * (a6 + f6) + 32.0 * (c6 + e6) + 12.0 * d6) / 90.0)
 
 
+@njit(inline="always")
+def _gp_step_rot(y, h, s, S, C, rot, md, mp, mr, c, fo):  # pragma: no cover
+    """:func:`_gp_step` at constant speed ``s`` with the STE phase rotated, not re-evaluated.
+
+    (S, C) = (sin, cos)(φ + ψ_i) at the step start, ``rot`` = (sin, cos) of s h (1/4, 1/2, 3/4,
+    1), the phase advances of the RKB5 nodes; the stage sines follow by the addition theorem
+    (equal to sin() of the rounded stage phases to round-off).
+    """
+    y0, y1, y2, y3, y4, y5, y6 = y
+    sq, cq, sh, ch, s3, c3, s1, c1 = rot
+    s2 = S * cq + C * sq
+    s4 = S * ch + C * sh
+    s5 = S * c3 + C * s3
+    s6 = S * c1 + C * s1
+    a0, a1, a2, a3, a4, a5, a6 = _gp_f(y0, y1, y2, y3, y4, y5, y6, S, s, md, mp, mr, c, fo)
+    hq = h * 0.25
+    he = h * 0.125
+    u0 = y0 + hq * a0
+    u1 = y1 + hq * a1
+    u2 = y2 + hq * a2
+    u3 = y3 + hq * a3
+    u4 = y4 + hq * a4
+    u5 = y5 + hq * a5
+    u6 = y6 + hq * a6
+    b0, b1, b2, b3, b4, b5, b6 = _gp_f(u0, u1, u2, u3, u4, u5, u6, s2, s, md, mp, mr,
+                                          c, fo)
+    u0 = y0 + he * (a0 + b0)
+    u1 = y1 + he * (a1 + b1)
+    u2 = y2 + he * (a2 + b2)
+    u3 = y3 + he * (a3 + b3)
+    u4 = y4 + he * (a4 + b4)
+    u5 = y5 + he * (a5 + b5)
+    u6 = y6 + he * (a6 + b6)
+    c0, c1, c2, c3, c4, c5, c6 = _gp_f(u0, u1, u2, u3, u4, u5, u6, s2, s, md, mp, mr,
+                                          c, fo)
+    u0 = y0 + h * (c0 - 0.5 * b0)
+    u1 = y1 + h * (c1 - 0.5 * b1)
+    u2 = y2 + h * (c2 - 0.5 * b2)
+    u3 = y3 + h * (c3 - 0.5 * b3)
+    u4 = y4 + h * (c4 - 0.5 * b4)
+    u5 = y5 + h * (c5 - 0.5 * b5)
+    u6 = y6 + h * (c6 - 0.5 * b6)
+    d0, d1, d2, d3, d4, d5, d6 = _gp_f(u0, u1, u2, u3, u4, u5, u6, s4, s, md, mp, mr,
+                                          c, fo)
+    u0 = y0 + h * (3.0 * a0 + 9.0 * d0) / 16.0
+    u1 = y1 + h * (3.0 * a1 + 9.0 * d1) / 16.0
+    u2 = y2 + h * (3.0 * a2 + 9.0 * d2) / 16.0
+    u3 = y3 + h * (3.0 * a3 + 9.0 * d3) / 16.0
+    u4 = y4 + h * (3.0 * a4 + 9.0 * d4) / 16.0
+    u5 = y5 + h * (3.0 * a5 + 9.0 * d5) / 16.0
+    u6 = y6 + h * (3.0 * a6 + 9.0 * d6) / 16.0
+    e0, e1, e2, e3, e4, e5, e6 = _gp_f(u0, u1, u2, u3, u4, u5, u6, s5, s, md, mp, mr,
+                                          c, fo)
+    u0 = y0 + h * (-3.0 * a0 + 2.0 * b0 + 12.0 * (c0 - d0) + 8.0 * e0) / 7.0
+    u1 = y1 + h * (-3.0 * a1 + 2.0 * b1 + 12.0 * (c1 - d1) + 8.0 * e1) / 7.0
+    u2 = y2 + h * (-3.0 * a2 + 2.0 * b2 + 12.0 * (c2 - d2) + 8.0 * e2) / 7.0
+    u3 = y3 + h * (-3.0 * a3 + 2.0 * b3 + 12.0 * (c3 - d3) + 8.0 * e3) / 7.0
+    u4 = y4 + h * (-3.0 * a4 + 2.0 * b4 + 12.0 * (c4 - d4) + 8.0 * e4) / 7.0
+    u5 = y5 + h * (-3.0 * a5 + 2.0 * b5 + 12.0 * (c5 - d5) + 8.0 * e5) / 7.0
+    u6 = y6 + h * (-3.0 * a6 + 2.0 * b6 + 12.0 * (c6 - d6) + 8.0 * e6) / 7.0
+    f0, f1, f2, f3, f4, f5, f6 = _gp_f(u0, u1, u2, u3, u4, u5, u6, s6, s, md, mp, mr,
+                                          c, fo)
+    return (y0 + h * (7.0 * (a0 + f0) + 32.0 * (c0 + e0) + 12.0 * d0) / 90.0,
+            y1 + h * (7.0 * (a1 + f1) + 32.0 * (c1 + e1) + 12.0 * d1) / 90.0,
+            y2 + h * (7.0 * (a2 + f2) + 32.0 * (c2 + e2) + 12.0 * d2) / 90.0,
+            y3 + h * (7.0 * (a3 + f3) + 32.0 * (c3 + e3) + 12.0 * d3) / 90.0,
+            y4 + h * (7.0 * (a4 + f4) + 32.0 * (c4 + e4) + 12.0 * d4) / 90.0,
+            y5 + h * (7.0 * (a5 + f5) + 32.0 * (c5 + e5) + 12.0 * d5) / 90.0,
+            y6 + h * (7.0 * (a6 + f6) + 32.0 * (c6 + e6) + 12.0 * d6) / 90.0)
+
+
 @njit(cache=True)
 def _gp_may_exit(y, yn, h, md, mp, mr, bd, bp, br):  # pragma: no cover
     """``events._may_exit`` on tuples: can a switching position have left its region?"""
@@ -570,7 +641,7 @@ def _gp_events(y, yn, h, sa, sdot, md, mp, mr, c, fo):  # pragma: no cover
 
 
 @njit(cache=True)
-def gp_rkb5_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y):  # pragma: no cover
+def gp_rkb5_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y, rotate=True):  # pragma: no cover
     """Event-locating RKB5 block of this model: the results of ``rkb5_event_block`` (locate).
 
     Integrates ``n_samples`` samples of spacing ``dt`` (dimensionless time) with ``substeps``
@@ -578,6 +649,10 @@ def gp_rkb5_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y):  # pragma: no c
     clearance-edge crossing is located (module ``rotor_twin.integrate.events``). ``y`` is
     updated in place once per sample, row ``i`` of ``Y`` gets :func:`gp_out` at
     ``t0 + (i+1) dt``. Returns ``(good, events)`` like the generic kernel.
+
+    With ``rotate`` (and a constant speed) the STE phase is rotated between the RKB5 nodes
+    (:func:`_gp_step_rot`, 2 trig calls per sample instead of 5 per step; round-off level
+    differences); without it the arithmetic is that of the generic kernel to the last bit.
     """
     c = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12],
          p[13], p[14], p[15], p[16], p[17])
@@ -593,11 +668,24 @@ def gp_rkb5_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y):  # pragma: no c
     mp = backlash_region(st[1], bp)
     mr = backlash_region(st[2], br)
     events = 0
+    const = rotate and sdot == 0.0
+    psi = p[_PSI_I]
+    hs = h * s0
+    rot = (math.sin(0.25 * hs), math.cos(0.25 * hs), math.sin(0.5 * hs), math.cos(0.5 * hs),
+           math.sin(0.75 * hs), math.cos(0.75 * hs), math.sin(hs), math.cos(hs))
+    s1r = rot[6]
+    c1r = rot[7]
     for i in range(n_samples):
+        S = math.sin(st[6] + psi)  # exact at every sample, rotated in between
+        C = math.cos(st[6] + psi)
         for k in range(substeps):
             tau = (i * substeps + k) * h
             sa = s0 + sdot * tau
-            yn = _gp_step(st, h, sa, sdot, md, mp, mr, c, fo)
+            if const:
+                yn = _gp_step_rot(st, h, s0, S, C, rot, md, mp, mr, c, fo)
+                S, C = S * c1r + C * s1r, C * c1r - S * s1r
+            else:
+                yn = _gp_step(st, h, sa, sdot, md, mp, mr, c, fo)
             if _gp_may_exit(st, yn, h, md, mp, mr, bd, bp, br):
                 st, md, mp, mr, ev = _gp_events(st, yn, h, sa, sdot, md, mp, mr, c, fo)
                 events += ev
@@ -615,11 +703,15 @@ def gp_rkb5_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y):  # pragma: no c
 
 @njit(cache=True)
 def _strobe_block(y, p, omega, n_periods, n_per, substeps, P):  # pragma: no cover
-    """Advance ``n_periods`` excitation periods storing the state at every period end in ``P``."""
+    """Advance ``n_periods`` excitation periods storing the state at every period end in ``P``.
+
+    Bit-identical to the generic ``rkb5_event_block`` (no phase rotation), the integrator of
+    the Benettin tangent: studies comparing strobed runs with the tangent see one trajectory.
+    """
     T = 2.0 * math.pi / omega
     Y = np.empty((n_per, N_OUT))
     for k in range(n_periods):
-        good, _ = gp_rkb5_block(y, 0.0, T / n_per, n_per, substeps, p, omega, omega, Y)
+        good, _ = gp_rkb5_block(y, 0.0, T / n_per, n_per, substeps, p, omega, omega, Y, False)
         if good < n_per:
             return k
         for q in range(y.shape[0]):
@@ -777,7 +869,9 @@ class GearPair(DrivetrainModel):
 
         Dimensionless fast path for studies and tests (no SI outputs kept): ``n_per`` output
         intervals per period times ``substeps`` steps (default: ``steps_per_mesh`` steps per
-        period). ``state`` is updated in place. Returns an ``(n_periods, 7)`` array.
+        period). ``state`` is updated in place. Returns an ``(n_periods, 7)`` array. The
+        numbers are those of the generic ``rkb5_event_block`` to the last bit (the integrator
+        of :meth:`lyapunov`), unlike :meth:`advance`, which rotates the STE phase.
         """
         if omega <= 0.0:
             raise ValueError(f"omega: must be > 0 (got {omega:g})")
