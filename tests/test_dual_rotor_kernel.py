@@ -50,6 +50,7 @@ def _compare(m: DualRotor, y0: np.ndarray, t0: float, n: int, dt: float, s0: flo
     Ya = _old_advance(m, ya, t0, n, dt, s0, s1)
     blk = m.advance(yb, t0, n, dt, s0, s1)
     assert blk.y.shape == Ya.shape
+    assert np.array_equal(blk.t, t0 + dt * np.arange(1, n + 1))  # the times as before
     assert np.all(np.isfinite(blk.y))
     # the state's angles grow; the modal part is compared to its own size
     r = m.r

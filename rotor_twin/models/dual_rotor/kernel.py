@@ -287,11 +287,12 @@ def _speed(t: float, t0: float, T: float, s0: float, s1: float) -> float:  # pra
 
 @njit(cache=True)
 def dr_block(y, t0, dt, n_samples, substeps, s0, s1, acc, sc, CT, GLT, GHT, M0, Tm, ball, Rt,
-             i_q_end, i_v_begin, perm, Y, bound, i_d, d_max, first_big):  # pragma: no cover
+             i_q_end, i_v_begin, perm, Y, tY, bound, i_d, d_max, first_big):  # pragma: no cover
     """RK4 block of the reduced dual rotor with the contract of ``rk4_block``.
 
     Same steps and stage speeds as ``rk4_block(dr_rhs, dr_out, ...)``; ``y`` (2r+3) is updated
-    in place, row i of ``Y`` receives the outputs at t0 + (i+1) dt. Returns the number of good
+    in place, row i of ``Y`` receives the outputs at ``tY[i]`` = t0 + (i+1) dt (written here for
+    every i, as ``t0 + dt * np.arange(1, n + 1)``). Returns the number of good
     samples (less than ``n_samples`` if a state became non-finite or left
     ``|y_k| <= bound``; nothing non-finite is written to ``Y``). ``first_big[0]`` receives the
     first row whose channels (i_d, i_d + 1) have a norm > ``d_max`` (−1: none).
@@ -338,6 +339,8 @@ def dr_block(y, t0, dt, n_samples, substeps, s0, s1, acc, sc, CT, GLT, GHT, M0, 
             rh[2 * q + 1] = math.sin(dh)
             rf[2 * q] = math.cos(df)
             rf[2 * q + 1] = math.sin(df)
+    for i in range(n_samples):
+        tY[i] = t0 + dt * (i + 1)
     s_built = math.nan
     have_out = False
     first_big[0] = -1

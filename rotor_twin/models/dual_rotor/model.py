@@ -91,7 +91,6 @@ class DualRotor(DrivetrainModel):
                        Phi.T @ self.e_HPy, T, R)
         self._n_lin = R.shape[0]
         self._i_dx = self.channel_index("dx_IS")
-        self._first_big = np.zeros(1, dtype=np.int64)
         self._h = self.step_size()
         self._kd: KernelData = build_kernel(
             r, P.lam, self.cage_ratio, P.U_LP, P.phi_LP, P.U_HP, P.phi_HP, P.Cb, P.n_exp,
@@ -228,12 +227,12 @@ class DualRotor(DrivetrainModel):
         Y = np.empty((n_samples, len(self._channels)))
         y = np.ascontiguousarray(state, dtype=np.float64)
         k = self._kd
-        big = self._first_big
+        big = np.empty(1, dtype=np.int64)
+        t = np.empty(n_samples)
         good = dr_block(y, float(t0), float(dt), int(n_samples), self.substeps(dt), float(speed0),
                         float(speed1), float(acc), k.sc, k.CT, k.GLT, k.GHT, k.M0, k.Tm,
-                        k.ball, k.Rt, k.i_q_end, k.i_v_begin, k.perm, Y, 1e6, self._i_dx,
+                        k.ball, k.Rt, k.i_q_end, k.i_v_begin, k.perm, Y, t, 1e6, self._i_dx,
                         self.params.x_max, big)
-        t = t0 + dt * np.arange(1, n_samples + 1)
         if good < n_samples:
             raise DivergenceError(self.name, float(t[good]), "non-finite state")
         if big[0] >= 0:
