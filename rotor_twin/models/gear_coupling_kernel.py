@@ -243,3 +243,147 @@ def gc_rk4_block(y, t0, dt, n_samples, h_max, p, s0, s1, Y, bound, capped):  # p
         Y[i, 12] = math.sqrt(x * x + yy * yy) * AF
     y[0], y[1], y[2], y[3], y[4] = x, yy, xd, yd, phi
     return good, steps
+
+
+@njit(inline="always")
+def _tangent(x, yy, xd, yd, cphi, sphi, u0, u1, u2, u3, u4, s, q):  # pragma: no cover
+    """Eq. (1) and its tangent product J·u, as ``gc_rhs`` and ``gc_jac`` with the matrix product
+    of ``rk4._tangent_rhs``: returns (x'', y'', (J u)_2, (J u)_3).
+
+    The other components are (J u)_0 = u_2, (J u)_1 = u_3, (J u)_4 = 0 (rows 0, 1, 4 of J are
+    unit rows and zero), so they are not formed. Row 2 and row 3 are summed over the five
+    columns from 0.0 in column order, as the generic product does (the structural zeros of the
+    generic sum add nothing). The friction gain of the right-hand side switches to its series
+    below z = v/v* = 1e-4 (``_friction_gain``), the one of the Jacobian below 1e-3 (``gc_jac``):
+    both switches are kept.
+    """
+    fu0, inv_m, dx, dy, G, kx, ky, ax, ay, W, F0, vs = q
+    w1 = xd + s * yy
+    w2 = yd - s * x
+    v = math.sqrt(w1 * w1 + w2 * w2)
+    z = v / vs
+    if z < 1e-3:
+        gj = (1.0 - z * z / 3.0) / vs
+        dg = (-2.0 / 3.0 + 8.0 * z * z / 15.0) / (vs * vs * vs)  # g'(v)/v
+        if z < 1e-4:
+            gr = gj
+        else:
+            gr = math.tanh(z) / v
+    else:
+        th = math.tanh(z)
+        gr = th / v
+        gj = gr
+        dg = (1.0 - th * th) / (vs * v * v) - th / (v * v * v)
+    c = F0 * gr
+    fu = fu0 * s * s
+    ddx = (fu * cphi - dx * xd - s * G * yd - kx * (x - ax) - c * w1) * inv_m
+    ddy = (fu * sphi - W - dy * yd + s * G * xd - ky * (yy - ay) - c * w2) * inv_m
+    # gc_jac: J_w = F0 (g I + (g'/v) w wᵀ), ∂w/∂(x, y, x', y') = [[0, Ω, 1, 0], [-Ω, 0, 0, 1]]
+    a11 = F0 * (gj + dg * w1 * w1)
+    a12 = F0 * dg * w1 * w2
+    a22 = F0 * (gj + dg * w2 * w2)
+    j20 = (-kx + a12 * s) * inv_m
+    j21 = (-a11 * s) * inv_m
+    j22 = (-dx - a11) * inv_m
+    j23 = (-s * G - a12) * inv_m
+    j24 = -fu * sphi * inv_m
+    j30 = (a22 * s) * inv_m
+    j31 = (-ky - a12 * s) * inv_m
+    j32 = (s * G - a12) * inv_m
+    j33 = (-dy - a22) * inv_m
+    j34 = fu * cphi * inv_m
+    du2 = 0.0 + j20 * u0 + j21 * u1 + j22 * u2 + j23 * u3 + j24 * u4
+    du3 = 0.0 + j30 * u0 + j31 * u1 + j32 * u2 + j33 * u3 + j34 * u4
+    return ddx, ddy, du2, du3
+
+
+@njit(cache=True)
+def gc_benettin(y, h, n_steps, n1, renorm_every, p, s, v0):  # pragma: no cover
+    """Benettin's method for eq. (1) in one pass, with the log-growth at step ``n1`` as well.
+
+    The same integration as the shared ``rk4.benettin(gc_rhs, gc_jac, y, t0, h, n_steps,
+    renorm_every, p, s, v0)``, written out for this model: state (5) and tangent vector (5)
+    and the four RK4 stages of both are scalar locals, the right-hand side and the tangent
+    product J·v are inlined (:func:`_tangent`, no Jacobian matrix), cos Φ and sin Φ are
+    evaluated once per distinct angle (stages 2 and 3 share theirs, and stage 4 its with the
+    next stage 1 when the angles are equal). Every floating-point operation is the one of the
+    generic path, in the same order (no ``fastmath``), so the results agree to the last bit
+    (``tests/test_gear_coupling_benettin.py``).
+
+    RK4 with the fixed step ``h`` at constant speed ``s`` for ``n_steps`` steps; ``v`` starts as
+    ``v0/|v0|`` and is renormalised every ``renorm_every`` steps, accumulating ``log |v|``.
+    ``y`` (5,) is advanced in place. Returns ``(acc1, acc, fail)``: ``acc1`` the accumulated
+    log-growth after step ``n1`` (``log |v|`` of the renormalised sums plus that of the current
+    vector: what ``benettin`` run for ``n1`` steps returns times ``n1 h``; 0 if ``n1 = 0``),
+    ``acc`` the same after ``n_steps`` (``benettin``'s lambda times ``n_steps h``), and
+    ``fail`` = -1, or the step count at which ``|v|`` was non-finite or zero at a
+    renormalisation (``benettin`` returns ``finite = False``; the integration stops there and
+    the accumulated values are 0). ``n1`` must be in ``[0, n_steps]``.
+    """
+    inv_m = 1.0 / p[_M]
+    fu0 = p[_EU] * p[_MU]
+    q = (fu0, inv_m, p[_DX], p[_DY], p[_G], p[_KX], p[_KY], p[_AX], p[_AY], p[_W], p[_F0],
+         p[_VS])
+    nv = np.sqrt(0.0 + v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2] + v0[3] * v0[3]
+                 + v0[4] * v0[4])
+    u0, u1, u2, u3, u4 = v0[0] / nv, v0[1] / nv, v0[2] / nv, v0[3] / nv, v0[4] / nv
+    x, yy, xd, yd, phi = y[0], y[1], y[2], y[3], y[4]
+    hh = 0.5 * h
+    h6 = h / 6.0
+    sp = s + 2.0 * s + 2.0 * s + s  # the Φ stages, all = s
+    pc, cc, sc = math.nan, 1.0, 0.0  # last angle whose cos/sin are known (none yet)
+    acc = 0.0
+    acc1 = 0.0
+    for i in range(n_steps):
+        if phi != pc:
+            cc, sc = math.cos(phi), math.sin(phi)
+        k1c, k1d, l1c, l1d = _tangent(x, yy, xd, yd, cc, sc, u0, u1, u2, u3, u4, s, q)
+        p2 = phi + hh * s  # stages 2 and 3: the same angle
+        c2 = math.cos(p2)
+        s2 = math.sin(p2)
+        k2a = xd + hh * k1c
+        k2b = yd + hh * k1d
+        m2a = u2 + hh * l1c
+        m2b = u3 + hh * l1d
+        k2c, k2d, l2c, l2d = _tangent(x + hh * xd, yy + hh * yd, k2a, k2b, c2, s2,
+                                      u0 + hh * u2, u1 + hh * u3, m2a, m2b, u4, s, q)
+        k3a = xd + hh * k2c
+        k3b = yd + hh * k2d
+        m3a = u2 + hh * l2c
+        m3b = u3 + hh * l2d
+        k3c, k3d, l3c, l3d = _tangent(x + hh * k2a, yy + hh * k2b, k3a, k3b, c2, s2,
+                                      u0 + hh * m2a, u1 + hh * m2b, m3a, m3b, u4, s, q)
+        p4 = phi + h * s
+        c4 = math.cos(p4)
+        s4 = math.sin(p4)
+        k4a = xd + h * k3c
+        k4b = yd + h * k3d
+        m4a = u2 + h * l3c
+        m4b = u3 + h * l3d
+        k4c, k4d, l4c, l4d = _tangent(x + h * k3a, yy + h * k3b, k4a, k4b, c4, s4,
+                                      u0 + h * m3a, u1 + h * m3b, m4a, m4b, u4, s, q)
+        x = x + h6 * (xd + 2.0 * k2a + 2.0 * k3a + k4a)
+        yy = yy + h6 * (yd + 2.0 * k2b + 2.0 * k3b + k4b)
+        xd = xd + h6 * (k1c + 2.0 * k2c + 2.0 * k3c + k4c)
+        yd = yd + h6 * (k1d + 2.0 * k2d + 2.0 * k3d + k4d)
+        phi = phi + h6 * sp
+        u0 = u0 + h6 * (u2 + 2.0 * m2a + 2.0 * m3a + m4a)
+        u1 = u1 + h6 * (u3 + 2.0 * m2b + 2.0 * m3b + m4b)
+        u2 = u2 + h6 * (l1c + 2.0 * l2c + 2.0 * l3c + l4c)
+        u3 = u3 + h6 * (l1d + 2.0 * l2d + 2.0 * l3d + l4d)
+        # (J u)_4 = 0: u4 changes only by the renormalisation
+        pc, cc, sc = p4, c4, s4
+        k = i + 1
+        if k % renorm_every == 0:
+            nv = np.sqrt(0.0 + u0 * u0 + u1 * u1 + u2 * u2 + u3 * u3 + u4 * u4)
+            if not np.isfinite(nv) or nv == 0.0:
+                y[0], y[1], y[2], y[3], y[4] = x, yy, xd, yd, phi
+                return 0.0, 0.0, k
+            acc += np.log(nv)
+            u0, u1, u2, u3, u4 = u0 / nv, u1 / nv, u2 / nv, u3 / nv, u4 / nv
+        if k == n1:
+            acc1 = acc + np.log(np.sqrt(0.0 + u0 * u0 + u1 * u1 + u2 * u2 + u3 * u3 + u4 * u4))
+    nv = np.sqrt(0.0 + u0 * u0 + u1 * u1 + u2 * u2 + u3 * u3 + u4 * u4)
+    acc += np.log(nv)
+    y[0], y[1], y[2], y[3], y[4] = x, yy, xd, yd, phi
+    return acc1, acc, -1

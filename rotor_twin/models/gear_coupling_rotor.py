@@ -32,7 +32,6 @@ import numpy as np
 from numba import njit
 
 from rotor_twin.config import param
-from rotor_twin.integrate.rk4 import benettin
 from rotor_twin.integrate.errors import ShootingError
 from rotor_twin.integrate.shooting import (Branch, PeriodicOrbit, continue_forced, shoot_autonomous,
                                            shoot_forced)
@@ -41,7 +40,7 @@ from rotor_twin.models.base import (Block, Channel, DivergenceError, DrivetrainM
 # GearCouplingParams.packed), whose layout is defined once, in the kernel's module
 from rotor_twin.models.gear_coupling_kernel import (_AF, _AX, _AY, _CS, _DX, _DY, _EU, _F0, _G,
                                                     _HM, _KX, _KY, _M, _MU, _NP, _VS, _W,
-                                                    gc_rk4_block)
+                                                    gc_benettin, gc_rk4_block)
 
 
 @dataclass(frozen=True)
@@ -687,11 +686,17 @@ class GearCouplingRotor(_Orbits, DrivetrainModel):
         steps. The tangent vector starts as (1, 1, Ω, Ω, 0) (velocity components scaled by Ω,
         zero Φ-component: the neutral phase direction of the forced system is excluded). The
         growth over the first ``discard`` fraction of ``duration`` (while the vector aligns
-        with the leading Floquet/Lyapunov direction) is removed: a second, shorter Benettin run
-        from the same start gives the accumulated log-growth to that time, which is
-        subtracted (the log-growth is additive). On a limit cycle or torus the estimate tends
-        to 0 like 1/duration; take ``duration`` ≥ 50 periods of the slowest motion (≥ 1 s).
+        with the leading Floquet/Lyapunov direction) is removed: the accumulated log-growth at
+        the discard point (a multiple of 20 steps) is subtracted from the one at the end (the
+        log-growth is additive). On a limit cycle or torus the estimate tends to 0 like
+        1/duration; take ``duration`` ≥ 50 periods of the slowest motion (≥ 1 s).
         ``state`` is advanced by ``duration``.
+
+        The integrator is :func:`~rotor_twin.models.gear_coupling_kernel.gc_benettin`, this
+        model's own Benettin kernel (state, tangent vector and stages in registers, J·v
+        inlined, numba-cached), which returns both log-growths from one pass. It is bit-identical
+        to the shared ``rk4.benettin(gc_rhs, gc_jac, ...)`` run for the discard span and again
+        for the whole span, as this method did before (``tests/test_gear_coupling_benettin.py``).
         """
         if not duration > 0:
             raise ValueError(f"duration: must be > 0 (got {duration})")
@@ -704,14 +709,13 @@ class GearCouplingRotor(_Orbits, DrivetrainModel):
         s = float(speed)
         v0 = np.array([1.0, 1.0, max(s, 1.0), max(s, 1.0), 0.0])
         y = np.array(state, dtype=np.float64)
-        lam1 = 0.0
-        if n1 > 0:
-            lam1, ok1 = benettin(gc_rhs, gc_jac, y.copy(), float(t0), h, n1, 20, self._p, s, v0)
-            if not ok1:
-                raise DivergenceError(self.name, t0, "tangent dynamics diverged")
-        lam, ok = benettin(gc_rhs, gc_jac, y, float(t0), h, n, 20, self._p, s, v0)
-        if not ok or not np.all(np.isfinite(y)):
+        acc1, acc, fail = gc_benettin(y, h, n, n1, 20, self._p, s, v0)
+        if fail >= 0:
+            raise DivergenceError(self.name, t0 + fail * h, "tangent dynamics diverged")
+        if not np.all(np.isfinite(y)):
             raise DivergenceError(self.name, t0 + duration, "tangent dynamics diverged")
+        lam = acc / (n * h)
+        lam1 = acc1 / (n1 * h) if n1 > 0 else 0.0
         state[:] = y
         return float((lam * n - lam1 * n1) / (n - n1))
 
