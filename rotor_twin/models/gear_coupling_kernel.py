@@ -1,4 +1,4 @@
-"""Gear-coupling-specific stability-capped RK4 block kernel (Brommundt 2004, eq. (1)).
+"""Gear-coupling-specific RK4 block and Benettin kernels (Brommundt 2004, eq. (1)).
 
 The same integrator as the shared :func:`rotor_twin.integrate.rk4_capped.rk4_block_capped`
 called with ``gc_rhs`` / ``gc_out`` / ``gc_hcap`` of :mod:`rotor_twin.models.gear_coupling_rotor`,
@@ -16,8 +16,14 @@ registers, which is what brings the kernel to plain-C speed (``benchmarks/bench_
 The kernel calls its right-hand side directly, so it is ``cache=True``: no numba compilation in
 a new process once the cache exists.
 
+The module also holds :func:`gc_benettin`, the Benettin kernel of
+:meth:`GearCouplingRotor.lyapunov`: the shared ``rk4.benettin(gc_rhs, gc_jac, ...)`` written out
+the same way (state, tangent vector and stages in scalar locals, J·v from the formulas of
+``gc_jac`` without a matrix, ``cache=True``), returning the log-growth at the discard point and
+at the end from one pass; bit-identical too (``tests/test_gear_coupling_benettin.py``).
+
 If eq. (1) changes in ``gear_coupling_rotor.py`` (``gc_rhs``, ``_friction_gain``, ``gc_hcap``,
-``gc_out``) it must change here too; the agreement test fails otherwise.
+``gc_out``, ``gc_jac``) it must change here too; the agreement tests fail otherwise.
 """
 from __future__ import annotations
 
