@@ -31,6 +31,10 @@ reorganised, so the two agree to round-off (``tests/test_dual_rotor_kernel.py``)
   instead of ``pow``).
 * The kernel calls its right-hand side directly (not through a function argument), so it is
   ``cache=True``: no per-process compilation.
+
+:func:`dr_benettin` does the same for ``benettin(dr_rhs, dr_jac, ...)`` (the largest Lyapunov
+exponent of :meth:`DualRotor.lyapunov`): the tangent J v has the structure of f and goes
+through the same fused product, instead of a dense (2r+3)² Jacobian and its product.
 """
 from __future__ import annotations
 
@@ -62,7 +66,7 @@ class KernelData:
     CT: np.ndarray     # (r, rp) Cᵀ
     GLT: np.ndarray    # (r, rp) G_Lᵀ
     GHT: np.ndarray    # (r, rp) G_Hᵀ
-    M0: np.ndarray     # (rq + N_FORCE, rp) the stacked matrix with a zero D block
+    M0: np.ndarray     # (2 rq + N_FORCE, rp) the stacked matrix Mᵀ with a zero D block
     Tm: np.ndarray     # (2, r) T = BᵀΦ
     ball: np.ndarray   # (2, N_b) cos, sin of the ball angles 2π j/N_b relative to the cage
     Rt: np.ndarray     # (2 rq, nlp) output rows, reordered, transposed
