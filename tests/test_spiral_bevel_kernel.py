@@ -67,3 +67,19 @@ def test_scalar_kernel_matches_generic_on_the_chaotic_scenario() -> None:
     assert np.count_nonzero(np.diff(c)) >= 50
     assert _maxrel(A.y, B.y) < 1e-9
     assert np.max(np.abs(ya - yb) / np.maximum(np.abs(ya), 1.0)) < 1e-9
+
+
+@pytest.mark.parametrize("variant", ["chain", "sdof"])
+@pytest.mark.parametrize("gte", [0.2, 0.0])
+def test_scalar_benettin_matches_generic_benettin(variant: str, gte: float) -> None:
+    """Benettin on the state + tangent: same exponent from the model's kernel and the generic one."""
+    m = SpiralBevel(SpiralBevelParams(variant=variant, gte_scale=gte))
+    sp = m.speed_for_ratio(1.0)
+    y = m.static_state()
+    y[1 if variant == "sdof" else 3] -= 4.0   # back-flank impact, then contact loss every cycle
+    c = m.advance(y.copy(), 0.0, 400, 2e-5, sp, sp).y[:, m.channel_index("contact")]
+    assert np.any(c == -1) and np.count_nonzero(np.diff(c)) >= 20
+    a = m.lyapunov(y, 0.0, 0.01, sp, generic=True)
+    b = m.lyapunov(y, 0.0, 0.01, sp)
+    assert math.isfinite(a) and a != 0.0
+    assert abs(a - b) <= 1e-9 * abs(a)

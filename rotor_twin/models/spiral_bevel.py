@@ -775,8 +775,9 @@ class SpiralBevel(DrivetrainModel):
         # operation order as the generic switched_block, which is kept for reference and tests)
         from rotor_twin.models import spiral_bevel_kernel as _kernel
 
-        self._block_generic, self._lyap = _ENTRY[(params.variant, params.gte_scale > 0.0)]
+        self._block_generic, self._lyap_generic = _ENTRY[(params.variant, params.gte_scale > 0.0)]
         self._block = _kernel.chain_block if chain else _kernel.sdof_block
+        self._lyap = _kernel.chain_benettin if chain else _kernel.sdof_benettin
         self._out = chain_out if chain else sdof_out
         self._classify = chain_classify if chain else sdof_classify
         self._channels = _COMMON + (_CHAIN if chain else ())
@@ -930,7 +931,8 @@ class SpiralBevel(DrivetrainModel):
         T = 2.0 * math.pi / s / self.params.omega_n
         return self._run(state, t0, n_periods * per_period, T / per_period, s, s, sub)
 
-    def lyapunov(self, state: np.ndarray, t0: float, duration: float, speed: float) -> float:
+    def lyapunov(self, state: np.ndarray, t0: float, duration: float, speed: float, *,
+                 generic: bool = False) -> float:
         """Largest Lyapunov exponent [1/s] by Benettin's method on the tangent dynamics.
 
         The state (not modified) and one tangent vector are integrated with the event-aware RK4
@@ -940,9 +942,11 @@ class SpiralBevel(DrivetrainModel):
         tangent vector is first aligned over ``min(0.1 duration, 50 mesh periods)`` (discarded).
         Use a ``state`` on the attractor (after the transient) and a ``duration`` of a few
         thousand mesh periods for 1e-3/period accuracy. Divide by ``f_mesh`` for the exponent
-        per mesh period.
+        per mesh period. ``generic=True`` runs the generic ``switched_benettin`` kernel (the
+        reference of the model's own scalar kernel, compiled on first use in each process).
         """
         self._check_speed(speed)
+        lyap = self._lyap_generic if generic else self._lyap
         if not (duration > 0.0):
             raise ValueError(f"duration: must be > 0 s (got {duration!r})")
         w = self.params.omega_n
@@ -963,9 +967,9 @@ class SpiralBevel(DrivetrainModel):
         r = int(self._classify(z[:m].copy(), self.p))
         tau0 = w * t0
         if n_align > 0:
-            _, ok, r = self._lyap(z, r, tau0, h, n_align, per, m, self.p, s, 4)
+            _, ok, r = lyap(z, r, tau0, h, n_align, per, m, self.p, s, 4)
             tau0 += n_align * h
-        lam, ok, _ = self._lyap(z, r, tau0, h, n_total, per, m, self.p, s, 4)
+        lam, ok, _ = lyap(z, r, tau0, h, n_total, per, m, self.p, s, 4)
         if not ok or not np.all(np.isfinite(z[:m])):
             raise DivergenceError(self.name, t0 + duration, "tangent integration failed")
         return float(lam * w)

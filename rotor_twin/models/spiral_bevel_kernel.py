@@ -123,7 +123,7 @@ def _tabs_guards(p, r, lam, psi):  # pragma: no cover
     return (e, de, 0.0), 1.0 - (lam - e), lam - eR + 1.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _dest(r):  # pragma: no cover
     """Regions entered through guard 0 and guard 1 of region ``r`` (``_guards_lam``'s ``dest``)."""
     if r == 1:
@@ -157,7 +157,7 @@ def _force(p, r, tab, Om, lam, dlam):  # pragma: no cover
     return fel + 2.0 * p[P_XI] * (dlam - ed), x
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _h3(th, h, a0, fa0, b0, fb0):  # pragma: no cover
     """One entry of ``switched_rk4._hermite`` (cubic Hermite on the step, same operation order)."""
     h00 = (1.0 + 2.0 * th) * (1.0 - th) ** 2
@@ -199,7 +199,7 @@ def _illinois(p, r, k, ga, gb, h, lam0, dlam0, psi0, dpsi0, lam1, dlam1, psi1,
     return b
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _comb(y, c, a, b, d, e):  # pragma: no cover
     return y + c * (a + 2.0 * b + 2.0 * d + e)
 
@@ -218,10 +218,19 @@ def _rhs7(p, r, s, y, tab):  # pragma: no cover
             s)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _axpy7(y, c, k):  # pragma: no cover
     return (y[0] + c * k[0], y[1] + c * k[1], y[2] + c * k[2], y[3] + c * k[3], y[4] + c * k[4],
             y[5] + c * k[5], y[6] + c * k[6])
+
+
+@njit(cache=True)
+def _comb7(y, c, k1, k2, k3, k4):  # pragma: no cover
+    """RK4 combination ``y + c (k1 + 2 k2 + 2 k3 + k4)`` of 7-tuples."""
+    return (_comb(y[0], c, k1[0], k2[0], k3[0], k4[0]), _comb(y[1], c, k1[1], k2[1], k3[1], k4[1]),
+            _comb(y[2], c, k1[2], k2[2], k3[2], k4[2]), _comb(y[3], c, k1[3], k2[3], k3[3], k4[3]),
+            _comb(y[4], c, k1[4], k2[4], k3[4], k4[4]), _comb(y[5], c, k1[5], k2[5], k3[5], k4[5]),
+            _comb(y[6], c, k1[6], k2[6], k3[6], k4[6]))
 
 
 @njit(cache=True, inline="always")
@@ -245,12 +254,7 @@ def _rk47(p, r, y, h, sa, slope, tab1):  # pragma: no cover
     k3 = _rhs7(p, r, sm, z3, tab3)
     z = _axpy7(y, h, k3)
     k4 = _rhs7(p, r, se, z, _tabs(p, r, z[6]))
-    c = h / 6.0
-    yn = (_comb(y[0], c, k1[0], k2[0], k3[0], k4[0]), _comb(y[1], c, k1[1], k2[1], k3[1], k4[1]),
-          _comb(y[2], c, k1[2], k2[2], k3[2], k4[2]), _comb(y[3], c, k1[3], k2[3], k3[3], k4[3]),
-          _comb(y[4], c, k1[4], k2[4], k3[4], k4[4]), _comb(y[5], c, k1[5], k2[5], k3[5], k4[5]),
-          _comb(y[6], c, k1[6], k2[6], k3[6], k4[6]))
-    return yn, k1
+    return _comb7(y, h / 6.0, k1, k2, k3, k4), k1
 
 
 @njit(cache=True)
@@ -383,9 +387,16 @@ def _rhs3(p, r, s, y, tab):  # pragma: no cover
     return y[1], p[P_TEQ] - F, s
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _axpy3(y, c, k):  # pragma: no cover
     return y[0] + c * k[0], y[1] + c * k[1], y[2] + c * k[2]
+
+
+@njit(cache=True)
+def _comb3(y, c, k1, k2, k3, k4):  # pragma: no cover
+    """RK4 combination ``y + c (k1 + 2 k2 + 2 k3 + k4)`` of 3-tuples."""
+    return (_comb(y[0], c, k1[0], k2[0], k3[0], k4[0]), _comb(y[1], c, k1[1], k2[1], k3[1], k4[1]),
+            _comb(y[2], c, k1[2], k2[2], k3[2], k4[2]))
 
 
 @njit(cache=True, inline="always")
@@ -405,10 +416,7 @@ def _rk43(p, r, y, h, sa, slope, tab1):  # pragma: no cover
     k3 = _rhs3(p, r, sm, z3, tab3)
     z = _axpy3(y, h, k3)
     k4 = _rhs3(p, r, se, z, _tabs(p, r, z[2]))
-    c = h / 6.0
-    yn = (_comb(y[0], c, k1[0], k2[0], k3[0], k4[0]), _comb(y[1], c, k1[1], k2[1], k3[1], k4[1]),
-          _comb(y[2], c, k1[2], k2[2], k3[2], k4[2]))
-    return yn, k1
+    return _comb3(y, h / 6.0, k1, k2, k3, k4), k1
 
 
 @njit(cache=True)
@@ -508,3 +516,268 @@ def sdof_block(y, r, t0, dt, n_samples, substeps, p, s0, s1, Y, bound, nbound,
     for q in range(3):
         y[q] = ys[q]
     return good, r, nev
+
+
+# ----------------------------------------------------------------------------- Benettin
+# ``switched_rk4.switched_benettin`` with the model's ``chain_aug`` / ``sdof_aug``: the state
+# and one tangent vector (the phase is not perturbed), RK4 of the augmented system with the
+# same stages, the edges located on the state alone (the field is continuous across them:
+# identity saltation matrix), renormalisation of the tangent vector every ``renorm_every``
+# steps.
+
+
+@njit(cache=True, inline="always")
+def _tan7(p, K, v):  # pragma: no cover
+    """Tangent part of ``spiral_bevel.chain_aug`` (mesh stiffness ``K`` of the stage)."""
+    dF = K * (v[0] - v[1]) + 2.0 * p[P_XI] * (v[3] - v[4])
+    return (v[3], v[4], v[5],
+            -p[P_MUP] * dF - p[P_KTP] * (v[0] - v[2]) - 2.0 * p[P_CTP] * (v[3] - v[5]),
+            p[P_MUG] * dF - p[P_KTG] * v[1] - 2.0 * p[P_CTG] * v[4],
+            p[P_KTM] * (v[0] - v[2]) + 2.0 * p[P_CTM] * (v[3] - v[5]),
+            0.0)
+
+
+@njit(cache=True, inline="always")
+def _rk47a(p, r, y, v, h, sa, slope, tab1):  # pragma: no cover
+    """:func:`_rk47` of the state ``y`` and tangent ``v``: returns ``(y_new, v_new, k1)``."""
+    sm = sa + slope * 0.5 * h
+    se = sa + slope * h
+    hh = 0.5 * h
+    k1 = _rhs7(p, r, sa, y, tab1)
+    l1 = _tan7(p, tab1[2], v)
+    z = _axpy7(y, hh, k1)
+    tab2 = _tabs(p, r, z[6])
+    k2 = _rhs7(p, r, sm, z, tab2)
+    l2 = _tan7(p, tab2[2], _axpy7(v, hh, l1))
+    z3 = _axpy7(y, hh, k2)
+    tab3 = tab2
+    if z3[6] != z[6]:
+        tab3 = _tabs(p, r, z3[6])
+    k3 = _rhs7(p, r, sm, z3, tab3)
+    l3 = _tan7(p, tab3[2], _axpy7(v, hh, l2))
+    z = _axpy7(y, h, k3)
+    tab4 = _tabs(p, r, z[6])
+    k4 = _rhs7(p, r, se, z, tab4)
+    l4 = _tan7(p, tab4[2], _axpy7(v, h, l3))
+    c = h / 6.0
+    return _comb7(y, c, k1, k2, k3, k4), _comb7(v, c, l1, l2, l3, l4), k1
+
+
+@njit(cache=True)
+def _events7a(p, r, t, y, v, y1, v1, k1, g1a, g1b, h, t0, slope, s0,
+              max_events):  # pragma: no cover
+    """:func:`_events7` carrying the tangent vector: returns ``(r, events, y_end, v_end)``."""
+    tc = t
+    rem = h
+    nev = 0
+    while True:
+        if not (g1a < 0.0 or g1b < 0.0) or nev >= max_events:
+            return r, nev, y1, v1
+        tab0, g0a, g0b = _tabs_guards(p, r, y[0] - y[1], y[6])
+        te = tc + rem
+        f1 = _rhs7(p, r, s0 + slope * (te - t0), y1, _tabs(p, r, y1[6]))
+        best = 2.0
+        kbest = -1
+        for k in range(2):
+            gk1 = g1a if k == 0 else g1b
+            if gk1 >= 0.0:
+                continue
+            gk0 = g0a if k == 0 else g0b
+            if gk0 <= 0.0:
+                th = 0.0
+            else:
+                th = _illinois(p, r, k, gk0, gk1, rem, (y[0], y[1]), (k1[0], k1[1]), y[6],
+                               k1[6], (y1[0], y1[1]), (f1[0], f1[1]), y1[6], f1[6])
+            if th < best:
+                best = th
+                kbest = k
+        da, db = _dest(r)
+        newr = da if kbest == 0 else db
+        hh = best * rem
+        if hh > 0.0:
+            y, v, _ = _rk47a(p, r, y, v, hh, s0 + slope * (tc - t0), slope, tab0)
+        tc += hh
+        rem -= hh
+        r = newr
+        nev += 1
+        if rem <= 1e-13 * h:
+            return r, nev, y, v
+        y1, v1, k1 = _rk47a(p, r, y, v, rem, s0 + slope * (tc - t0), slope, _tabs(p, r, y[6]))
+        _, g1a, g1b = _tabs_guards(p, r, y1[0] - y1[1], y1[6])
+
+
+@njit(cache=True)
+def _renorm(vb):  # pragma: no cover
+    """``|v|`` accumulated in ``switched_benettin``'s order, and ``v / |v|`` in place."""
+    nv = 0.0
+    for q in range(vb.shape[0]):
+        nv += vb[q] * vb[q]
+    nv = np.sqrt(nv)
+    if not np.isfinite(nv) or nv == 0.0:
+        return nv, False
+    for q in range(vb.shape[0]):
+        vb[q] /= nv
+    return nv, True
+
+
+@njit(cache=True)
+def chain_benettin(z, r, t0, h, n_steps, renorm_every, m, p, s, max_events):  # pragma: no cover
+    """Chain variant of ``switched_benettin(chain_aug, chain_guards[_gte], ...)``.
+
+    ``z`` (length 14: state, tangent) is updated in place; same arguments (without the guard
+    count) and result ``(lambda, finite, r_end)``.
+    """
+    nv = 0.0
+    for q in range(m, 2 * m):
+        nv += z[q] * z[q]
+    nv = np.sqrt(nv)
+    for q in range(m, 2 * m):
+        z[q] /= nv
+    y = (z[0], z[1], z[2], z[3], z[4], z[5], z[6])
+    v = (z[7], z[8], z[9], z[10], z[11], z[12], z[13])
+    vb = np.empty(7)
+    tab = _tabs(p, r, y[6])
+    acc = 0.0
+    ok = True
+    slope = 0.0
+    for i in range(n_steps):
+        t = t0 + i * h
+        y1, v1, k1 = _rk47a(p, r, y, v, h, s + slope * (t - t0), slope, tab)
+        tab, g1a, g1b = _tabs_guards(p, r, y1[0] - y1[1], y1[6])
+        if g1a < 0.0 or g1b < 0.0:
+            r, _, y1, v1 = _events7a(p, r, t, y, v, y1, v1, k1, g1a, g1b, h, t0, slope, s,
+                                     max_events)
+            tab = _tabs(p, r, y1[6])
+        y = y1
+        v = v1
+        if (i + 1) % renorm_every == 0 or i == n_steps - 1:
+            for q in range(7):
+                vb[q] = v[q]
+            nv, ok = _renorm(vb)
+            if not ok:
+                break
+            acc += np.log(nv)
+            v = (vb[0], vb[1], vb[2], vb[3], vb[4], vb[5], vb[6])
+    for q in range(7):
+        z[q] = y[q]
+        z[m + q] = v[q]
+    if not ok:
+        return 0.0, False, r
+    return acc / (n_steps * h), True, r
+
+
+@njit(cache=True, inline="always")
+def _tan3(p, K, v):  # pragma: no cover
+    """Tangent part of ``spiral_bevel.sdof_aug``."""
+    return v[1], -(K * v[0] + 2.0 * p[P_XI] * v[1]), 0.0
+
+
+@njit(cache=True, inline="always")
+def _rk43a(p, r, y, v, h, sa, slope, tab1):  # pragma: no cover
+    """:func:`_rk43` of the state ``y`` and tangent ``v``: returns ``(y_new, v_new, k1)``."""
+    sm = sa + slope * 0.5 * h
+    se = sa + slope * h
+    hh = 0.5 * h
+    k1 = _rhs3(p, r, sa, y, tab1)
+    l1 = _tan3(p, tab1[2], v)
+    z = _axpy3(y, hh, k1)
+    tab2 = _tabs(p, r, z[2])
+    k2 = _rhs3(p, r, sm, z, tab2)
+    l2 = _tan3(p, tab2[2], _axpy3(v, hh, l1))
+    z3 = _axpy3(y, hh, k2)
+    tab3 = tab2
+    if z3[2] != z[2]:
+        tab3 = _tabs(p, r, z3[2])
+    k3 = _rhs3(p, r, sm, z3, tab3)
+    l3 = _tan3(p, tab3[2], _axpy3(v, hh, l2))
+    z = _axpy3(y, h, k3)
+    tab4 = _tabs(p, r, z[2])
+    k4 = _rhs3(p, r, se, z, tab4)
+    l4 = _tan3(p, tab4[2], _axpy3(v, h, l3))
+    c = h / 6.0
+    return _comb3(y, c, k1, k2, k3, k4), _comb3(v, c, l1, l2, l3, l4), k1
+
+
+@njit(cache=True)
+def _events3a(p, r, t, y, v, y1, v1, k1, g1a, g1b, h, t0, slope, s0,
+              max_events):  # pragma: no cover
+    """:func:`_events3` carrying the tangent vector: returns ``(r, events, y_end, v_end)``."""
+    tc = t
+    rem = h
+    nev = 0
+    while True:
+        if not (g1a < 0.0 or g1b < 0.0) or nev >= max_events:
+            return r, nev, y1, v1
+        tab0, g0a, g0b = _tabs_guards(p, r, y[0], y[2])
+        te = tc + rem
+        f1 = _rhs3(p, r, s0 + slope * (te - t0), y1, _tabs(p, r, y1[2]))
+        best = 2.0
+        kbest = -1
+        for k in range(2):
+            gk1 = g1a if k == 0 else g1b
+            if gk1 >= 0.0:
+                continue
+            gk0 = g0a if k == 0 else g0b
+            if gk0 <= 0.0:
+                th = 0.0
+            else:
+                th = _illinois(p, r, k, gk0, gk1, rem, (y[0], 0.0), (k1[0], 0.0), y[2],
+                               k1[2], (y1[0], 0.0), (f1[0], 0.0), y1[2], f1[2])
+            if th < best:
+                best = th
+                kbest = k
+        da, db = _dest(r)
+        newr = da if kbest == 0 else db
+        hh = best * rem
+        if hh > 0.0:
+            y, v, _ = _rk43a(p, r, y, v, hh, s0 + slope * (tc - t0), slope, tab0)
+        tc += hh
+        rem -= hh
+        r = newr
+        nev += 1
+        if rem <= 1e-13 * h:
+            return r, nev, y, v
+        y1, v1, k1 = _rk43a(p, r, y, v, rem, s0 + slope * (tc - t0), slope, _tabs(p, r, y[2]))
+        _, g1a, g1b = _tabs_guards(p, r, y1[0], y1[2])
+
+
+@njit(cache=True)
+def sdof_benettin(z, r, t0, h, n_steps, renorm_every, m, p, s, max_events):  # pragma: no cover
+    """SDOF variant of ``switched_benettin(sdof_aug, sdof_guards[_gte], ...)`` (see :func:`chain_benettin`)."""
+    nv = 0.0
+    for q in range(m, 2 * m):
+        nv += z[q] * z[q]
+    nv = np.sqrt(nv)
+    for q in range(m, 2 * m):
+        z[q] /= nv
+    y = (z[0], z[1], z[2])
+    v = (z[3], z[4], z[5])
+    vb = np.empty(3)
+    tab = _tabs(p, r, y[2])
+    acc = 0.0
+    ok = True
+    slope = 0.0
+    for i in range(n_steps):
+        t = t0 + i * h
+        y1, v1, k1 = _rk43a(p, r, y, v, h, s + slope * (t - t0), slope, tab)
+        tab, g1a, g1b = _tabs_guards(p, r, y1[0], y1[2])
+        if g1a < 0.0 or g1b < 0.0:
+            r, _, y1, v1 = _events3a(p, r, t, y, v, y1, v1, k1, g1a, g1b, h, t0, slope, s,
+                                     max_events)
+            tab = _tabs(p, r, y1[2])
+        y = y1
+        v = v1
+        if (i + 1) % renorm_every == 0 or i == n_steps - 1:
+            for q in range(3):
+                vb[q] = v[q]
+            nv, ok = _renorm(vb)
+            if not ok:
+                break
+            acc += np.log(nv)
+            v = (vb[0], vb[1], vb[2])
+    for q in range(3):
+        z[q] = y[q]
+        z[m + q] = v[q]
+    if not ok:
+        return 0.0, False, r
+    return acc / (n_steps * h), True, r
