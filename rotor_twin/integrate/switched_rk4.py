@@ -22,6 +22,9 @@ The speed varies linearly over a block from ``s0`` to ``s1`` as in :mod:`rotor_t
 The step helpers are inlined at numba-IR level (``inline="always"``): as separate functions,
 the reference-count updates of their many array arguments cost more than the arithmetic.
 
+The spiral bevel model (its only user) runs a specialised scalar-state copy of these kernels,
+:mod:`rotor_twin.models.spiral_bevel_kernel`, tested against them to the bit.
+
 Grazing excursions that leave and re-enter a region inside one step are not detected (their depth
 is O(h^2) of the local acceleration); choose the step so that the shortest contact episode spans
 several steps.

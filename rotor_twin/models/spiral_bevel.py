@@ -21,6 +21,10 @@ action divided by ``b``. Everything that leaves :meth:`SpiralBevel.advance` is S
 integrator is the event-aware RK4 of :mod:`rotor_twin.integrate.switched_rk4` (the dead-zone
 edges are located, so the scheme keeps fourth order); steps are a fixed fraction of the mesh
 period (``steps_per_mesh``) and of the period of the highest mode (``steps_per_mode``).
+:meth:`SpiralBevel.advance` and :meth:`SpiralBevel.lyapunov` run it as the model's own
+scalar-state kernels (:mod:`rotor_twin.models.spiral_bevel_kernel`: same steps and operations,
+bit-identical results, about 3x faster, numba-cached); the generic ``switched_block`` /
+``switched_benettin`` calls below remain as their reference.
 
 Reconstructions of garbled or missing text are listed in ``docs/models/spiral_bevel.md``.
 """
@@ -598,9 +602,10 @@ def chain_out(t, y, s, p, r, row):  # pragma: no cover
 
 
 # --- compiled entry points -----------------------------------------------------------------
-# One pair (block integrator, Benettin) per variant and GTE switch. numba cannot cache code that
-# passes jitted functions as values ("dynamic globals"), so these compile once per process
-# (a few seconds each, on first use); the functions they call are cached.
+# One pair (block integrator, Benettin) per variant and GTE switch on the generic kernels: the
+# reference of spiral_bevel_kernel (tests, ``_run(generic=True)``, ``lyapunov(generic=True)``).
+# numba cannot cache code that passes jitted functions as values ("dynamic globals"), so these
+# compile once per process (a few seconds each, on first use); the functions they call are cached.
 
 
 @njit

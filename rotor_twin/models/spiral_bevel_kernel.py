@@ -19,8 +19,12 @@ the same order, so that it reproduces the generic kernel to round-off (bit for b
 * a step with an event reuses the step already taken instead of redoing it.
 
 The mesh force is the model's own :func:`rotor_twin.models.spiral_bevel._mesh` (Hermite cells of
-the Fourier tables) and the outputs its ``chain_out`` / ``sdof_out``. Benettin (tangent dynamics)
-still runs on the generic kernel.
+the Fourier tables) and the outputs its ``chain_out`` / ``sdof_out``. :func:`chain_benettin` / :func:`sdof_benettin`
+do the same for ``switched_benettin`` (state plus one tangent vector).
+
+numba's cache does not follow imports: after editing the helpers imported from
+``spiral_bevel`` (``_cell``, ``_herm``, the packed-parameter layout, ``*_out``), touch this file
+so that its cached kernels are recompiled (the bit-for-bit test fails otherwise).
 """
 from __future__ import annotations
 
