@@ -210,17 +210,57 @@ def first_exit(x0, d0, x1, d1, level, sgn):  # pragma: no cover
                 continue
             return ta
         if gb > 0.0:
-            for _ in range(60):
-                tm = 0.5 * (ta + tb)
-                gm = sgn * (_hermite(x0, d0, x1, d1, tm) - level)
-                if gm > 0.0:
-                    tb = tm
-                else:
-                    ta = tm
-                if tb - ta < 1e-15:
-                    break
-            return tb
+            return _bisect(x0, d0, x1, d1, level, sgn, ta, tb)
     return -1.0
+
+
+@njit(cache=True)
+def _bisect(x0, d0, x1, d1, level, sgn, ta, tb):  # pragma: no cover
+    """Bisection for the exit on [ta, tb] (g(ta) <= 0 < g(tb)) to a bracket < 1e-15 (<= 60 halvings).
+
+    Three halvings per round: the midpoint and the midpoints of both possible next brackets
+    (7 cubic evaluations, independent, so they run in parallel) are evaluated first and the
+    decisions taken after. The midpoints and the decisions are those of the plain one-level
+    loop, so the result is the same to the last bit; only the latency per halving is shorter.
+    """
+    for _ in range(20):
+        tm = 0.5 * (ta + tb)
+        tl = 0.5 * (ta + tm)
+        tr = 0.5 * (tm + tb)
+        tll = 0.5 * (ta + tl)
+        tlr = 0.5 * (tl + tm)
+        trl = 0.5 * (tm + tr)
+        trr = 0.5 * (tr + tb)
+        gm = sgn * (_hermite(x0, d0, x1, d1, tm) - level)
+        gl = sgn * (_hermite(x0, d0, x1, d1, tl) - level)
+        gr = sgn * (_hermite(x0, d0, x1, d1, tr) - level)
+        gll = sgn * (_hermite(x0, d0, x1, d1, tll) - level)
+        glr = sgn * (_hermite(x0, d0, x1, d1, tlr) - level)
+        grl = sgn * (_hermite(x0, d0, x1, d1, trl) - level)
+        grr = sgn * (_hermite(x0, d0, x1, d1, trr) - level)
+        if gm > 0.0:
+            tb = tm
+            t2, g2, t3a, g3a, t3b, g3b = tl, gl, tll, gll, tlr, glr
+        else:
+            ta = tm
+            t2, g2, t3a, g3a, t3b, g3b = tr, gr, trl, grl, trr, grr
+        if tb - ta < 1e-15:
+            break
+        if g2 > 0.0:
+            tb = t2
+            t3, g3 = t3a, g3a
+        else:
+            ta = t2
+            t3, g3 = t3b, g3b
+        if tb - ta < 1e-15:
+            break
+        if g3 > 0.0:
+            tb = t3
+        else:
+            ta = t3
+        if tb - ta < 1e-15:
+            break
+    return tb
 
 
 @njit(cache=True)
