@@ -32,6 +32,11 @@ Switching variable ``j`` is the state ``y[pos[j]]`` with time derivative ``y[vel
 zones: the force is continuous, only its slope jumps). Then the saltation matrix of the tangent
 dynamics at an edge is the identity, so the tangent vector in :func:`rkb5_event_benettin` is
 propagated with the Jacobian of the current piece and simply continues across an edge.
+
+Numba caches each compiled function by its own file only: the cached kernels of
+``rotor_twin.models.gear_pair`` (``gp_rkb5_block``) compile ``first_exit`` into themselves, so
+after editing this file delete ``rotor_twin/models/__pycache__/gear_pair.*.nb[ic]``, or
+they keep the old code.
 """
 from __future__ import annotations
 
@@ -216,7 +221,7 @@ def first_exit(x0, d0, x1, d1, level, sgn):  # pragma: no cover
 
 @njit(cache=True)
 def _bisect(x0, d0, x1, d1, level, sgn, ta, tb):  # pragma: no cover
-    """Bisection for the exit on [ta, tb] (g(ta) <= 0 < g(tb)) to a bracket < 1e-15 (<= 60 halvings).
+    """Bisection for the exit on [ta, tb], g(ta) <= 0 < g(tb), to a bracket < 1e-15 (<= 60).
 
     Three halvings per round: the midpoint and the midpoints of both possible next brackets
     (7 cubic evaluations, independent, so they run in parallel) are evaluated first and the
