@@ -205,7 +205,7 @@ def _build_damping(M, CT, GLT, GHT, s, w2, r, rq):  # pragma: no cover
             Mk[i] = -(ck[i] + s * gl[i] + w2 * gh[i])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _stage(z, s, acc, sc, M, a, k, r, rq, c1, s1, c2, s2, Fx, Fy):  # pragma: no cover
     """k = f(z) at speed s, angular acceleration acc, as :func:`.rhs.dr_rhs` (layout: dr_block).
 
@@ -495,7 +495,7 @@ def _hertz_tangent(dx, dyy, cth, sth, sc, ball):  # pragma: no cover
     return fx, fy, jxx, jxy, jyy, gx, gy
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _tangent_stages(z, zv, s, acc, sc, M, Tm, ball, a, k, kv, r, rq):  # pragma: no cover
     """k = f(z) and kv = J(z) zv (the Jacobian of :func:`.rhs.dr_jac` applied to zv).
 
