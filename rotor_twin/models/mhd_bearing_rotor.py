@@ -512,13 +512,83 @@ def _mhd_f(x, yy, u, v, zx, zy, sn, s, code, sq, ts, c, p):  # pragma: no cover
     return u, v, fx + mx, fy + my + g0 + exc, rx, ry, s, omf
 
 
+@njit(inline="always")
+def _mhd_row(Y, i, x, yy, u, v, zx, zy, th, thf, sn, s, code, sq, ts, c, p):  # pragma: no cover
+    """:func:`mhd_out` on scalars into row ``i`` of ``Y`` (same arithmetic); ``sn`` = sin θ_f."""
+    cs, dm, km, x0, y0, dl, kz, gbw, bbw, nbw, g0, qf, omf, r2max, omn, alpha, beta, mu1, mu2 = c
+    cc = p[P_C]
+    mc = p[P_MC]
+    exc = qf * sn
+    ox = 0.0
+    oy = 0.0
+    mx = 0.0
+    my = 0.0
+    if code == CODE_QUAD:
+        xd = u / omn
+        yd = v / omn
+        fx = omn * omn * (-alpha * x + beta * yd - 2.0 * mu1 * xd
+                          + _quad_terms(x, yy, xd, yd, p, P_AQ))
+        fy = omn * omn * (-alpha * yy - beta * xd - 2.0 * mu2 * yd
+                          + _quad_terms(x, yy, xd, yd, p, P_BQ)) - g0
+        xa = x0 + x
+        ya = y0 + yy
+    else:
+        ox, oy = film_force_xy(x, yy, u, v, s, cs, sq, ts)
+        if code == CODE_SOFT:
+            mx = -dm * u - km * (x - x0)
+            my = -dm * v - km * (yy - y0)
+        else:
+            mx = -dm * u - km * (dl * (x - x0) + (1.0 - dl) * zx)
+            my = -dm * v - km * (dl * (yy - y0) + (1.0 - dl) * zy)
+        fx = ox + mx
+        fy = oy + my
+        xa = x
+        ya = yy
+    Y[i, 0] = cc * xa
+    Y[i, 1] = cc * ya
+    Y[i, 2] = cc * u
+    Y[i, 3] = cc * v
+    Y[i, 4] = mc * fx
+    Y[i, 5] = mc * fy
+    Y[i, 6] = math.sqrt(xa * xa + ya * ya)
+    Y[i, 7] = mc * exc
+    Y[i, 8] = th
+    Y[i, 9] = s
+    Y[i, 10] = thf
+    Y[i, 11] = omf
+    if code != CODE_QUAD:
+        Y[i, 12] = mc * ox
+        Y[i, 13] = mc * oy
+        Y[i, 14] = mc * mx
+        Y[i, 15] = mc * my
+        if code == CODE_RIGID:
+            Y[i, 16] = cc * zx
+            Y[i, 17] = cc * zy
+
+
+@njit(inline="always")
+def _mhd_store(y, x, yy, u, v, zx, zy, th, thf, rigid, na):  # pragma: no cover
+    """Write the scalar state back into the state vector ``y``."""
+    y[0] = x
+    y[1] = yy
+    y[2] = u
+    y[3] = v
+    if rigid:
+        y[4] = zx
+        y[5] = zy
+    y[na] = th
+    y[na + 1] = thf
+
+
 @njit(cache=True)
 def mhd_rk4_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y):  # pragma: no cover
-    """RK4 block of this model with scalar state: same contract and results as ``rk4_block``.
+    """RK4 block of this model with scalar state: the contract and, to round-off, the results
+    of ``rk4_block(mhd_rhs, mhd_out, ...)``.
 
     Integrates ``n_samples`` samples of spacing ``dt`` with ``substeps`` classical RK4 steps
     each, the speed ramping linearly from ``s0`` to ``s1`` over the block; ``y`` is updated in
-    place (once per sample) and row ``i`` of ``Y`` gets :func:`mhd_out` at ``t0 + (i+1) dt``.
+    place (at the end of the block) and row ``i`` of ``Y`` gets the :func:`mhd_out` row at
+    ``t0 + (i+1) dt``.
     Returns the number of good samples (less than ``n_samples`` once the state is non-finite,
     i.e. the journal reached ``rho_max``).
     """
@@ -547,9 +617,9 @@ def mhd_rk4_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y):  # pragma: no c
     hh = 0.5 * h
     sh = math.sin(hh * p[P_OMF])
     ch = math.cos(hh * p[P_OMF])
+    S = math.sin(thf)
+    C = math.cos(thf)
     for i in range(n_samples):
-        S = math.sin(thf)
-        C = math.cos(thf)
         for j in range(substeps):
             if const:  # _speed gives s0 + 0 (t - t0)/T = s0 exactly
                 sa = s0
@@ -585,20 +655,17 @@ def mhd_rk4_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y):  # pragma: no c
                 zy += h6 * (a5 + 2.0 * b5 + 2.0 * c5 + d5)
             th += h6 * (a6 + 2.0 * b6 + 2.0 * c6 + d6)
             thf += h6 * (a7 + 2.0 * b7 + 2.0 * c7 + d7)
-        y[0] = x
-        y[1] = yy
-        y[2] = u
-        y[3] = v
-        if rigid:
-            y[4] = zx
-            y[5] = zy
-        y[na] = th
-        y[na + 1] = thf
-        for q in range(y.shape[0]):
-            if not np.isfinite(y[q]):
-                return i
+        if not (np.isfinite(x) and np.isfinite(yy) and np.isfinite(u) and np.isfinite(v)
+                and np.isfinite(zx) and np.isfinite(zy) and np.isfinite(th)
+                and np.isfinite(thf)):
+            _mhd_store(y, x, yy, u, v, zx, zy, th, thf, rigid, na)
+            return i
+        S = math.sin(thf)  # exact at every sample: the output's and the next sample's start
+        C = math.cos(thf)
         te = t0 + (i + 1) * dt
-        mhd_out(te, y, _speed(te, t0, T, s0, s1), p, Y[i])
+        _mhd_row(Y, i, x, yy, u, v, zx, zy, th, thf, S, _speed(te, t0, T, s0, s1), code, sq, ts,
+                 c, p)
+    _mhd_store(y, x, yy, u, v, zx, zy, th, thf, rigid, na)
     return n_samples
 
 
