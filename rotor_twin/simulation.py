@@ -34,9 +34,14 @@ def keyphasor_events(t_prev: float, a_prev: float, t: np.ndarray, a: np.ndarray)
     tt = np.concatenate(([t_prev], t))
     aa = np.concatenate(([a_prev], a))
     rev = np.floor(aa / (2 * np.pi))
-    idx = np.nonzero(np.diff(rev) != 0)[0]
+    drev = np.diff(rev)
+    if np.all((drev == 0.0) | (drev == 1.0)):  # forward, at most one pulse per sample: vectorised
+        i = np.nonzero(drev)[0]
+        frac = (2 * np.pi * rev[i + 1] - aa[i]) / (aa[i + 1] - aa[i])
+        return tt[i] + frac * (tt[i + 1] - tt[i])
+    idx = np.nonzero(drev != 0)[0]
     out = []
-    for i in idx:  # few per block: one per revolution
+    for i in idx:  # reverse rotation or several pulses within one sample: rare
         lo, hi = rev[i], rev[i + 1]
         step = 1.0 if hi > lo else -1.0
         k = lo + (1.0 if step > 0 else 0.0)

@@ -8,6 +8,7 @@ exactly these types; ``tests/test_cdr.py`` decodes each with rclpy and with rosb
 """
 from __future__ import annotations
 
+import functools
 import struct
 from collections.abc import Sequence
 
@@ -65,13 +66,33 @@ def clock(t: float) -> bytes:
     return bytes(w.b)
 
 
-def time_reference(t: float, source: str, frame_id: str) -> bytes:
-    """``sensor_msgs/msg/TimeReference`` with header.stamp = time_ref = ``t``."""
+@functools.lru_cache(maxsize=256)
+def _time_reference_template(source: str, frame_id: str) -> tuple[bytes, int]:
+    """The bytes of a TimeReference at t = 0 and the offset of its ``time_ref`` field."""
     w = _Writer()
-    w.header(ns(t), frame_id)
-    w.time(ns(t))
+    w.header(0, frame_id)
+    w.align(4)
+    off = len(w.b)
+    w.time(0)
     w.string(source)
-    return bytes(w.b)
+    return bytes(w.b), off
+
+
+_TIME = struct.Struct("<iI")
+
+
+def time_reference(t: float, source: str, frame_id: str) -> bytes:
+    """``sensor_msgs/msg/TimeReference`` with header.stamp = time_ref = ``t``.
+
+    One per keyphasor event (hundreds per simulated second): the layout depends only on the
+    strings, so a cached template gets the two time fields written in.
+    """
+    tmpl, off = _time_reference_template(source, frame_id)
+    n = ns(t)
+    b = bytearray(tmpl)
+    _TIME.pack_into(b, 4, n // 1_000_000_000, n % 1_000_000_000)
+    _TIME.pack_into(b, off, n // 1_000_000_000, n % 1_000_000_000)
+    return bytes(b)
 
 
 def joint_state(t: float, frame_id: str, names: Sequence[str], position: np.ndarray,

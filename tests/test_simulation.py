@@ -26,6 +26,16 @@ def test_keyphasor_events_interpolate_and_neither_lose_nor_double_at_seams():
     np.testing.assert_allclose(parts, whole, atol=1e-12)
 
 
+def test_keyphasor_events_backwards_and_several_pulses_per_sample():
+    # reverse rotation and an angle that passes several multiples of 2π between two samples
+    t = np.array([0.1, 0.2, 0.3])
+    a = 2 * np.pi * np.array([1.5, 0.5, 3.5])
+    ev = keyphasor_events(0.0, 2 * np.pi * 0.5, t, a)
+    # 0.5 -> 1.5 (k=1 at t=0.05), 1.5 -> 0.5 (k=1 at t=0.15), 0.5 -> 3.5 (k=1, 2, 3)
+    np.testing.assert_allclose(ev, [0.05, 0.15, 0.2 + 0.1 * 0.5 / 3, 0.2 + 0.1 * 1.5 / 3,
+                                    0.2 + 0.1 * 2.5 / 3], atol=1e-12)
+
+
 def test_ramp_speed_phase_and_keyphasor_follow_the_profile():
     sc = parse_scenario(SCEN)
     sim = Simulation(sc)
