@@ -640,6 +640,41 @@ def _gp_events(y, yn, h, sa, sdot, md, mp, mr, c, fo):  # pragma: no cover
     return y, md, mp, mr, events
 
 
+@njit(inline="always")
+def _gp_row(Y, i, st, s, S, C, p):  # pragma: no cover
+    """:func:`gp_out` on the state tuple into row ``i`` of ``Y`` (same arithmetic).
+
+    (S, C) = (sin, cos)(φ + ψ_i), computed by the caller (shared with the next sample's start).
+    """
+    b = p[_B]
+    wn = p[_WN]
+    xd, xp, xr, vd, vp, vr, phi = st
+    fs = wn * wn * b
+    Y[i, 0] = xd * b
+    Y[i, 1] = xp * b
+    Y[i, 2] = vd * b * wn
+    Y[i, 3] = vp * b * wn
+    Y[i, 4] = p[_MD] * fs * (p[_K11] * backlash(xd, p[_BD]) + 2.0 * p[_Z11] * vd)
+    Y[i, 5] = p[_MP] * fs * (p[_K22] * backlash(xp, p[_BP]) + 2.0 * p[_Z22] * vp)
+    Y[i, 6] = xr * b
+    Y[i, 7] = vr * b * wn
+    Y[i, 8] = p[_ME] * fs * (backlash(xr, p[_BR]) + 2.0 * p[_Z33] * vr)
+    Y[i, 9] = backlash_region(xr, p[_BR])
+    Y[i, 10] = backlash_region(xd, p[_BD])
+    Y[i, 11] = backlash_region(xp, p[_BP])
+    e = -p[_FI] * S
+    de = -p[_FI] * s * C
+    Y[i, 12] = e * b
+    xR = (xr - xd + xp + e) * b
+    vR = (vr - vd + vp + de) * b * wn
+    Y[i, 13] = phi / p[_ZD] + p[_GD] * xR
+    Y[i, 14] = s * wn / p[_ZD] + p[_GD] * vR
+    Y[i, 15] = phi / p[_ZP] - p[_GP] * xR
+    Y[i, 16] = s * wn / p[_ZP] - p[_GP] * vR
+    Y[i, 17] = phi
+    Y[i, 18] = s * wn
+
+
 @njit(cache=True)
 def gp_rkb5_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y, rotate=True):  # pragma: no cover
     """Event-locating RKB5 block of this model: the results of ``rkb5_event_block`` (locate).
@@ -647,8 +682,8 @@ def gp_rkb5_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y, rotate=True):  #
     Integrates ``n_samples`` samples of spacing ``dt`` (dimensionless time) with ``substeps``
     steps each, the speed ω ramping linearly from ``s0`` to ``s1`` over the block; every
     clearance-edge crossing is located (module ``rotor_twin.integrate.events``). ``y`` is
-    updated in place once per sample, row ``i`` of ``Y`` gets :func:`gp_out` at
-    ``t0 + (i+1) dt``. Returns ``(good, events)`` like the generic kernel.
+    updated in place (at the end of the block), row ``i`` of ``Y`` gets the :func:`gp_out` row
+    at ``t0 + (i+1) dt``. Returns ``(good, events)`` like the generic kernel.
 
     With ``rotate`` (and a constant speed) the STE phase is rotated between the RKB5 nodes
     (:func:`_gp_step_rot`, 2 trig calls per sample instead of 5 per step; round-off level
@@ -675,9 +710,9 @@ def gp_rkb5_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y, rotate=True):  #
            math.sin(0.75 * hs), math.cos(0.75 * hs), math.sin(hs), math.cos(hs))
     s1r = rot[6]
     c1r = rot[7]
+    S = math.sin(st[6] + psi)  # exact at every sample, rotated in between
+    C = math.cos(st[6] + psi)
     for i in range(n_samples):
-        S = math.sin(st[6] + psi)  # exact at every sample, rotated in between
-        C = math.cos(st[6] + psi)
         for k in range(substeps):
             tau = (i * substeps + k) * h
             sa = s0 + sdot * tau
@@ -692,12 +727,15 @@ def gp_rkb5_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y, rotate=True):  #
             else:
                 st = yn
         for q in range(7):
-            y[q] = st[q]
-        for q in range(7):
-            if not np.isfinite(y[q]) or abs(y[q]) > _BOUND:
+            if not np.isfinite(st[q]) or abs(st[q]) > _BOUND:
+                for r in range(7):
+                    y[r] = st[r]
                 return i, events
-        te = t0 + (i + 1) * dt
-        gp_out(te, y, s0 + sdot * (i + 1) * dt, p, Y[i])
+        S = math.sin(st[6] + psi)  # for the output row and the next sample
+        C = math.cos(st[6] + psi)
+        _gp_row(Y, i, st, s0 + sdot * (i + 1) * dt, S, C, p)
+    for q in range(7):
+        y[q] = st[q]
     return n_samples, events
 
 
