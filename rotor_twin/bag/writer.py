@@ -187,6 +187,9 @@ def _provisional_end() -> bytes:
     return rb.end() + MCAP0_MAGIC
 
 
+_IOV_MAX = 512  # buffers per pwritev call (Linux allows 1024)
+
+
 class _Spool:
     """File-like sink for ``mcap.writer.Writer``: records stay in memory until :meth:`commit`.
 
@@ -199,29 +202,39 @@ class _Spool:
         self._fd = fd
         self._fsync = fsync
         self._base = 0
-        self._buf = bytearray()
+        self._parts: list[bytes] = []  # kept as the writer hands them over: no copy
+        self._len = 0
         self._end = _provisional_end()
 
     def write(self, data: bytes | bytearray | memoryview) -> int:
-        self._buf += data
+        self._parts.append(bytes(data))  # bytes(bytes) is the same object
+        self._len += len(data)
         return len(data)
 
     def tell(self) -> int:
-        return self._base + len(self._buf)
+        return self._base + self._len
 
     def flush(self) -> None:
         self.commit(final=False)
 
     def commit(self, final: bool) -> None:
-        if not self._buf and not final:
+        if not self._parts and not final:
             return
-        data = bytes(self._buf) if final else bytes(self._buf) + self._end
-        view, pos = memoryview(data), self._base
-        while view:
-            n = os.pwrite(self._fd, view, pos)
-            view, pos = view[n:], pos + n
-        self._base += len(self._buf)
-        self._buf.clear()
+        # one gathered write of everything since the last commit plus the provisional end
+        # (which the next commit overwrites): the file is a valid MCAP after every commit
+        bufs = [memoryview(b) for b in self._parts] + ([] if final else [memoryview(self._end)])
+        pos = self._base
+        while bufs:
+            n = os.pwritev(self._fd, bufs[:_IOV_MAX], pos)
+            pos += n
+            while bufs and n >= len(bufs[0]):
+                n -= len(bufs[0])
+                bufs.pop(0)
+            if bufs and n:
+                bufs[0] = bufs[0][n:]
+        self._base += self._len
+        self._parts.clear()
+        self._len = 0
         if final:
             os.ftruncate(self._fd, self._base)
         if self._fsync:
