@@ -443,6 +443,13 @@ def _gp_step(y, h, sa, sdot, md, mp, mr, c, fo):  # pragma: no cover
             y6 + h * (7.0 * (a6 + f6) + 32.0 * (c6 + e6) + 12.0 * d6) / 90.0)
 
 
+@njit(cache=True)
+def _gp_step_call(y, h, sa, sdot, md, mp, mr, c, fo):  # pragma: no cover
+    """:func:`_gp_step` as a called function (the rare paths: ramps, edge location), so that
+    the block kernel inlines only the constant-speed step (compile time)."""
+    return _gp_step(y, h, sa, sdot, md, mp, mr, c, fo)
+
+
 @njit(inline="always")
 def _gp_step_rot(y, h, s, S, C, rot, md, mp, mr, c, fo):  # pragma: no cover
     """:func:`_gp_step` at constant speed ``s`` with the STE phase rotated, not re-evaluated.
@@ -602,7 +609,7 @@ def _gp_events(y, yn, h, sa, sdot, md, mp, mr, c, fo):  # pragma: no cover
     first = True
     while rem > 0.0:
         if not first:
-            yn = _gp_step(y, rem, sc, sdot, md, mp, mr, c, fo)
+            yn = _gp_step_call(y, rem, sc, sdot, md, mp, mr, c, fo)
         first = False
         th, j, lev, sgn = _gp_earliest(y, yn, rem, md, mp, mr, bd, bp, br)
         if th < 0.0 or events >= _MAX_EVENTS_PER_STEP:
@@ -619,7 +626,7 @@ def _gp_events(y, yn, h, sa, sdot, md, mp, mr, c, fo):  # pragma: no cover
         # Newton on the frozen-piece step (events._newton_edge)
         tol = 1e-13 * (1.0 + abs(lev))
         for _ in range(5):
-            yn = _gp_step(y, th * rem, sc, sdot, md, mp, mr, c, fo)
+            yn = _gp_step_call(y, th * rem, sc, sdot, md, mp, mr, c, fo)
             g = yn[j] - lev
             if abs(g) <= tol:
                 break
@@ -720,7 +727,7 @@ def gp_rkb5_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y, rotate=True):  #
                 yn = _gp_step_rot(st, h, s0, S, C, rot, md, mp, mr, c, fo)
                 S, C = S * c1r + C * s1r, C * c1r - S * s1r
             else:
-                yn = _gp_step(st, h, sa, sdot, md, mp, mr, c, fo)
+                yn = _gp_step_call(st, h, sa, sdot, md, mp, mr, c, fo)
             if _gp_may_exit(st, yn, h, md, mp, mr, bd, bp, br):
                 st, md, mp, mr, ev = _gp_events(st, yn, h, sa, sdot, md, mp, mr, c, fo)
                 events += ev
