@@ -18,6 +18,15 @@ the same order, so that it reproduces the generic kernel to round-off (bit for b
   interpolates only the three state entries the guards read (``lam = y_p - y_g`` and the phase);
 * a step with an event reuses the step already taken instead of redoing it.
 
+Compile time: only the hot per-stage pieces of the block loop are ``inline="always"`` (mesh
+tables ``_tabs``/``_tabs_guards``, force, rhs, tangent rhs, the RK4 step ``_rk47``/``_rk43`` in
+``chain_block``/``sdof_block``); the event location (``_illinois``, ``_guard_k``), the event
+path's RK4 step (``_rk7c``/``_rk3c``), the Benettin stages (``_rk47a``/``_rk43a``) and the
+outputs are ordinary called functions, compiled once and shared (LLVM may still inline them).
+Inlining all of them into every entry point cost 33-49 s of cold compile per entry point; the
+measured speed cost of making the block's own RK4 step a called function was about 20 %, so
+that one stays inlined.
+
 The mesh force is the model's own :func:`rotor_twin.models.spiral_bevel._mesh` (Hermite cells of
 the Fourier tables) and the outputs its ``chain_out`` / ``sdof_out``. :func:`chain_benettin` / :func:`sdof_benettin`
 do the same for ``switched_benettin`` (state plus one tangent vector).
@@ -137,7 +146,7 @@ def _dest(r):  # pragma: no cover
     return 0, -1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _guard_k(p, r, k, lam, psi):  # pragma: no cover
     """Guard ``k`` of region ``r`` alone (for the edge search)."""
     _, g0, g1 = _tabs_guards(p, r, lam, psi)
@@ -171,7 +180,7 @@ def _h3(th, h, a0, fa0, b0, fb0):  # pragma: no cover
     return h00 * a0 + h10 * h * fa0 + h01 * b0 + h11 * h * fb0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _illinois(p, r, k, ga, gb, h, lam0, dlam0, psi0, dpsi0, lam1, dlam1, psi1,
               dpsi1):  # pragma: no cover
     """First root in (0, 1] of guard ``k`` along the step's Hermite interpolant (``G(0) > 0 > G(1)``).
@@ -262,6 +271,12 @@ def _rk47(p, r, y, h, sa, slope, tab1):  # pragma: no cover
 
 
 @njit(cache=True)
+def _rk7c(p, r, y, h, sa, slope, tab1):  # pragma: no cover
+    """:func:`_rk47` as a called function (the rare event path: compiled once, not inlined)."""
+    return _rk47(p, r, y, h, sa, slope, tab1)
+
+
+@njit(cache=True)
 def _events7(p, r, t, y, y1, k1, g1a, g1b, h, t0, slope, s0, max_events):  # pragma: no cover
     """The rest of a chain step whose end violates a guard (``switched_rk4._step_with_events``).
 
@@ -296,18 +311,18 @@ def _events7(p, r, t, y, y1, k1, g1a, g1b, h, t0, slope, s0, max_events):  # pra
         newr = da if kbest == 0 else db
         hh = best * rem
         if hh > 0.0:
-            y, _ = _rk47(p, r, y, hh, s0 + slope * (tc - t0), slope, tab0)
+            y, _ = _rk7c(p, r, y, hh, s0 + slope * (tc - t0), slope, tab0)
         tc += hh
         rem -= hh
         r = newr
         nev += 1
         if rem <= 1e-13 * h:
             return r, nev, y
-        y1, k1 = _rk47(p, r, y, rem, s0 + slope * (tc - t0), slope, _tabs(p, r, y[6]))
+        y1, k1 = _rk7c(p, r, y, rem, s0 + slope * (tc - t0), slope, _tabs(p, r, y[6]))
         _, g1a, g1b = _tabs_guards(p, r, y1[0] - y1[1], y1[6])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _out7(p, r, s, y, tab, row):  # pragma: no cover
     """``spiral_bevel.chain_out`` from the state tuple and its tables (same expressions)."""
     F, x = _force(p, r, tab, s, y[0] - y[1], y[3] - y[4])
@@ -424,6 +439,12 @@ def _rk43(p, r, y, h, sa, slope, tab1):  # pragma: no cover
 
 
 @njit(cache=True)
+def _rk3c(p, r, y, h, sa, slope, tab1):  # pragma: no cover
+    """:func:`_rk43` as a called function (the rare event path: compiled once, not inlined)."""
+    return _rk43(p, r, y, h, sa, slope, tab1)
+
+
+@njit(cache=True)
 def _events3(p, r, t, y, y1, k1, g1a, g1b, h, t0, slope, s0, max_events):  # pragma: no cover
     """SDOF counterpart of :func:`_events7` (``lam = y[0]``, phase ``y[2]``)."""
     tc = t
@@ -455,18 +476,18 @@ def _events3(p, r, t, y, y1, k1, g1a, g1b, h, t0, slope, s0, max_events):  # pra
         newr = da if kbest == 0 else db
         hh = best * rem
         if hh > 0.0:
-            y, _ = _rk43(p, r, y, hh, s0 + slope * (tc - t0), slope, tab0)
+            y, _ = _rk3c(p, r, y, hh, s0 + slope * (tc - t0), slope, tab0)
         tc += hh
         rem -= hh
         r = newr
         nev += 1
         if rem <= 1e-13 * h:
             return r, nev, y
-        y1, k1 = _rk43(p, r, y, rem, s0 + slope * (tc - t0), slope, _tabs(p, r, y[2]))
+        y1, k1 = _rk3c(p, r, y, rem, s0 + slope * (tc - t0), slope, _tabs(p, r, y[2]))
         _, g1a, g1b = _tabs_guards(p, r, y1[0], y1[2])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _out3(p, r, s, y, tab, row):  # pragma: no cover
     """``spiral_bevel.sdof_out`` from the state tuple and its tables (same expressions)."""
     F, x = _force(p, r, tab, s, y[0], y[1])
@@ -541,7 +562,7 @@ def _tan7(p, K, v):  # pragma: no cover
             0.0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _rk47a(p, r, y, v, h, sa, slope, tab1):  # pragma: no cover
     """:func:`_rk47` of the state ``y`` and tangent ``v``: returns ``(y_new, v_new, k1)``."""
     sm = sa + slope * 0.5 * h
@@ -676,7 +697,7 @@ def _tan3(p, K, v):  # pragma: no cover
     return v[1], -(K * v[0] + 2.0 * p[P_XI] * v[1]), 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _rk43a(p, r, y, v, h, sa, slope, tab1):  # pragma: no cover
     """:func:`_rk43` of the state ``y`` and tangent ``v``: returns ``(y_new, v_new, k1)``."""
     sm = sa + slope * 0.5 * h
