@@ -584,8 +584,7 @@ class BagWriter:
                 # a copy (repair) may preset its final state, e.g. "repaired"
                 final = self.custom_data.get(STATE_KEY, STATE_COMPLETE)
                 meta = bag_metadata("mcap", files, topics, {**self.custom_data, STATE_KEY: final})
-                serialized = yaml.safe_dump(meta["rosbag2_bagfile_information"],
-                                          default_flow_style=False, sort_keys=False).strip()
+                serialized = _dump_yaml(meta["rosbag2_bagfile_information"]).strip()
                 mcap.add_metadata("rosbag2", {"serialized_metadata": serialized})
                 mcap.finish()
                 assert self._spool is not None
