@@ -20,7 +20,10 @@ simulator's model Lyapunov exponent every 5 s; the signals QoS is reliable, so a
 throttles the simulator), and transport only (simulator without the model Lyapunov exponent,
 + subscriber); and once paced to the wall clock at 10 kHz with the diagnostics node, where
 the latency is that of the processing rather than of a queue. CPU seconds of the children and of this
-process are printed beside. Target: >= 200,000 samples/s without loss.
+process are printed beside. Target: >= 200,000 samples/s without loss; with the diagnostics node
+it is judged on the slower of delivery to the subscriber and analysis by the diagnostics node
+(simulated time between its first and last update over their arrival times), with every update
+received.
 """
 from __future__ import annotations
 
@@ -195,9 +198,15 @@ def live_run(ctx: Context, rate: float, duration: float, with_diagnostics: bool 
             if k < len(blocks):
                 lat.append(a - arr[k])
     lat_a = np.array(lat) if lat else np.array([np.nan])
+    # what the diagnostics node got through: simulated time between its first and last update
+    # over their arrival times (it starts with the first block; a backlog it still works off
+    # after the simulator is done counts against it)
+    dthr = float("nan")
+    if len(diags) > 1 and diags[-1][0] > diags[0][0]:
+        dthr = fs * (diags[-1][1] - diags[0][1]) / (diags[-1][0] - diags[0][0])
     return {"rate": fs, "duration": duration, "blocks": len(blocks), "received": received,
             "published": published, "gaps": gaps, "throughput": thr, "span": span,
-            "updates": len(diags), "expected_updates": expected_updates,
+            "updates": len(diags), "expected_updates": expected_updates, "diag_throughput": dthr,
             "lat_median": float(np.median(lat_a)), "lat_p95": float(np.percentile(lat_a, 95)),
             "lat_max": float(np.max(lat_a)), "child_cpu": child_cpu, "own_cpu": own_cpu,
             "sim_wall": final.get("wall", float("nan")),
@@ -232,11 +241,22 @@ def run(ctx: Context) -> None:
                        r["lat_median"] * 1e3, "ms",
                        f"p95 {r['lat_p95'] * 1e3:.0f} ms, max {r['lat_max'] * 1e3:.0f} ms "
                        f"over {r['updates']} of {r['expected_updates']} diagnostics updates")
+        if diag:
+            ctx.figure(f"live {tag}: samples/s analysed by the diagnostics node",
+                       r["diag_throughput"], "samples/s",
+                       "simulated time from its first to its last update over their arrival "
+                       f"times x {rate:g} Hz (= {r['diag_throughput'] / rate:.1f}x real time)")
         if pacing == "fast":
-            ctx.target(f"live {tag}: samples/s to a subscriber without loss", r["throughput"],
-                       200_000.0,
-                       " samples/s", extra_ok=lossless,
-                       why=f"lost {r['published'] - r['received']:,} samples, {r['gaps']} gaps")
+            all_updates = not diag or r["updates"] >= r["expected_updates"]
+            # with the diagnostics node the issue asks for the path "with the diagnostics
+            # keeping up": judged on the slower of delivery and analysis
+            value = min(r["throughput"], r["diag_throughput"]) if diag else r["throughput"]
+            what = ("samples/s delivered and analysed, without loss" if diag
+                    else "samples/s to a subscriber without loss")
+            ctx.target(f"live {tag}: {what}", value, 200_000.0, " samples/s",
+                       extra_ok=lossless and all_updates,
+                       why=f"lost {r['published'] - r['received']:,} samples, {r['gaps']} gaps, "
+                           f"{r['updates']} of {r['expected_updates']} updates")
         elif not lossless:
             ctx.note(f"LOSS: {r['published'] - r['received']:,} samples, {r['gaps']} gaps")
         ctx.data.setdefault("live", []).append({**r, "with_diagnostics": diag, "pacing": pacing})
