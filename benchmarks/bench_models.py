@@ -11,7 +11,8 @@ scenario (``config/default.yaml`` for the gear-coupling rotor, else the model's 
    settle time;
 3. **end to end**: ``rotor_twin.offline.simulate_to_bag`` at 10 kHz into a new MCAP bag,
    without the diagnostics (``rotor-twin simulate``) and with them (``rotor-twin simulate
-   --diagnostics``: the pipeline runs and its statuses are recorded), from the settled state
+   --diagnostics``: the pipeline runs and its statuses are recorded; the best of 3 runs without,
+   one with), from the settled state
    (settle time 0, so that only output seconds are counted); the CLI's own wall figure (after
    the model is built) is used;
 4. **kernel vs solve_ivp**: from the same settled state, a fixed simulated span integrated by
@@ -245,8 +246,17 @@ def bench_model(ctx: Context, name: str) -> None:
     shutil.rmtree(warm, ignore_errors=True)
     e2e = {}
     for diag in (False, True):
-        out = ctx.scratch / f"{name}_e2e_{int(diag)}"
-        t = timed(lambda: simulate_to_bag(sc10, out, Te, with_diagnostics=diag))
+        # best of 3 runs (1 with diagnostics): a 20 s run takes a fraction of a second of wall
+        # time, and the shared machine's hiccups move a single run by up to 1.5x
+        best = None
+        for rep in range(1 if diag else 3):
+            out = ctx.scratch / f"{name}_e2e_{int(diag)}_{rep}"
+            t = timed(lambda: simulate_to_bag(sc10, out, Te, with_diagnostics=diag))
+            if best is None or t.value.wall_s < best[0].value.wall_s:
+                best = (t, out)
+            else:
+                shutil.rmtree(out, ignore_errors=True)
+        t, out = best
         res = t.value
         build = t.wall - res.wall_s
         cpu_run = max(t.cpu - build, 1e-9)  # model construction is single-threaded CPU
