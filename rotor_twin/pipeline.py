@@ -369,7 +369,7 @@ class DiagnosticsPipeline:
         f = self._dominant_hz(ctx)
         if (f is None) != (e.f_dominant is None):
             return None
-        if f is not None and e.f_dominant is not None and abs(f - e.f_dominant) > 0.05 * e.f_dominant:
+        if f is not None and abs(f - e.f_dominant) > 0.05 * e.f_dominant:
             return None
         return e
 
@@ -442,8 +442,8 @@ class DiagnosticsPipeline:
         Regular signals stay within it (|λ T| < 0.05); the chaotic references of the analysis
         tests sit at 0.4-1.5 e-foldings per mean period (docs/analysis.md).
         """
-        f = ctx.peaks.peaks[0].frequency if ctx.peaks is not None and ctx.peaks.peaks else 1.0
-        return 0.05 * f
+        f = self._dominant_hz(ctx)
+        return 0.05 * (1.0 if f is None else f)
 
 
 @dataclass

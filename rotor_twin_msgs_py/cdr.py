@@ -15,6 +15,7 @@ from collections.abc import Sequence
 import numpy as np
 
 _HEADER = b"\x00\x01\x00\x00"  # CDR_LE encapsulation
+_TIME = struct.Struct("<iI")  # builtin_interfaces/Time: sec, nanosec
 
 
 class _Writer:
@@ -36,7 +37,7 @@ class _Writer:
 
     def time(self, ns: int) -> None:
         self.align(4)
-        self.b += struct.pack("<iI", ns // 1_000_000_000, ns % 1_000_000_000)
+        self.b += _TIME.pack(ns // 1_000_000_000, ns % 1_000_000_000)
 
     def string(self, s: str) -> None:
         raw = s.encode()
@@ -76,9 +77,6 @@ def _time_reference_template(source: str, frame_id: str) -> tuple[bytes, int]:
     w.time(0)
     w.string(source)
     return bytes(w.b), off
-
-
-_TIME = struct.Struct("<iI")
 
 
 def time_reference(t: float, source: str, frame_id: str) -> bytes:
