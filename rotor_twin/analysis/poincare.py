@@ -34,10 +34,12 @@ a cloud or fractal set)
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
+from numba import njit
 from scipy import fft as sfft
 
 from ._results import ResultMixin
@@ -86,7 +88,43 @@ def _as_states(t, states) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _reference_scale(x: np.ndarray) -> float:
+    """RMS distance of the samples x (n, d) to their mean: sqrt(sum of the column variances)."""
+    n, d = x.shape
+    if not (2 <= d < 8 and n > 0 and abs(x.strides[1]) < abs(x.strides[0])):
+        # one column, or column-major data: numpy reduces along the memory axis (pairwise
+        # summation) and is fast there; keep its numbers
+        return _reference_scale_reference(x)
+    return float(math.sqrt(_column_variance_sum(x)))
+
+
+def _reference_scale_reference(x: np.ndarray) -> float:
+    """The original numpy form of :func:`_reference_scale` (reference for the tests)."""
     return float(np.sqrt(np.sum(np.var(x, axis=0))))
+
+
+@njit(cache=True)
+def _column_variance_sum(x):  # pragma: no cover
+    """sum_j var(x[:, j]), with numpy's operation order for np.var(axis=0) (d < 8).
+
+    np.var(x, axis=0) on a row-major (n, d) array accumulates each column sequentially row by
+    row (mean = sum / n, then sum of squared deviations / n), and np.sum of < 8 values is
+    sequential: this loop does the same operations in the same order without numpy's
+    strided (n x d) temporaries.
+    """
+    n, d = x.shape
+    tot = 0.0
+    for j in range(d):
+        s = 0.0
+        for i in range(n):
+            s += x[i, j]
+        mean = s / n
+        q = 0.0
+        for i in range(n):
+            dev = x[i, j] - mean
+            q += dev * dev
+        v = q / n
+        tot = v if j == 0 else tot + v
+    return tot
 
 
 def _lagrange4_weights(tau: np.ndarray) -> np.ndarray:
@@ -247,6 +285,50 @@ def _group_spread(p: np.ndarray, n: int) -> tuple[float, np.ndarray, np.ndarray]
     return float(np.median(dist)), centres, dist
 
 
+def _group_spreads(p: np.ndarray, n_max: int) -> np.ndarray:
+    """``[_group_spread(p, n)[0] for n in 1..n_max]`` in one compiled call (the same numbers).
+
+    The kernel sums each residue class in index order (as ``np.add.at``), divides by the
+    class size, and sums the squared deviations over the d < 8 coordinates sequentially (as
+    ``np.linalg.norm(axis=1)`` does for short rows); for d >= 8 numpy's pairwise order is
+    kept by the per-n loop.
+    """
+    p = np.ascontiguousarray(p, dtype=float)
+    if p.shape[1] >= 8 or n_max < 1:
+        return np.array([_group_spread(p, n)[0] for n in range(1, n_max + 1)], dtype=float)
+    return _group_spreads_kernel(p, int(n_max))
+
+
+@njit(cache=True)
+def _group_spreads_kernel(p, n_max):  # pragma: no cover
+    """Median distance to the residue-class mean for every n = 1..n_max (see _group_spreads)."""
+    m, d = p.shape
+    out = np.empty(n_max)
+    centres = np.empty((n_max, d))
+    dist = np.empty(m)
+    for n in range(1, n_max + 1):
+        for c in range(n):
+            for j in range(d):
+                centres[c, j] = 0.0
+        for k in range(m):
+            c = k % n
+            for j in range(d):
+                centres[c, j] += p[k, j]
+        for c in range(n):
+            cnt = float((m - c + n - 1) // n)
+            for j in range(d):
+                centres[c, j] /= cnt
+        for k in range(m):
+            c = k % n
+            sq = 0.0
+            for j in range(d):
+                dev = p[k, j] - centres[c, j]
+                sq += dev * dev
+            dist[k] = math.sqrt(sq)
+        out[n - 1] = np.median(dist)
+    return out
+
+
 def _curve_metrics(p: np.ndarray, bins: int) -> tuple[float, float]:
     """(roughness, angular coverage) of points ordered by angle about their centroid."""
     q = p - p.mean(axis=0)
@@ -375,8 +457,7 @@ def classify_section(section: PoincareSection | np.ndarray, *, reference_scale: 
     if n_test < 1:
         return result("insufficient_data", None, 0.0, spreads,
                       reasons=(f"{m} section points; need >= {min_cycles} to test period 1",))
-    for n in range(1, n_test + 1):
-        spreads[n - 1] = _group_spread(p, n)[0] / scale
+    spreads[:n_test] = _group_spreads(p, n_test) / scale
     period = _choose_period(spreads[:n_test], tolerance, resolve_factor)
     if period is not None:
         _, centres, dist = _group_spread(p, period)
@@ -414,7 +495,7 @@ def classify_section(section: PoincareSection | np.ndarray, *, reference_scale: 
     half = p[m // 2:]
     n_half = min(int(max_period), half.shape[0] // min_cycles)
     if n_half >= 1:
-        sp_half = np.array([_group_spread(half, n)[0] / scale for n in range(1, n_half + 1)])
+        sp_half = _group_spreads(half, n_half) / scale
         ph = _choose_period(sp_half, tolerance, resolve_factor)
         if ph is not None:
             return result("transient", ph, 1.0 - (sp_half[ph - 1] / tolerance) ** 2, spreads,

@@ -69,6 +69,28 @@ def _window_array(window, n: int) -> np.ndarray:
     return np.asarray(w, dtype=float)
 
 
+@functools.lru_cache(maxsize=16)
+def _cached_window(window_key, n: int) -> tuple[np.ndarray, float, float]:
+    """(read-only window of length n, sum(w), sum(w**2)), cached by (window spec, n).
+
+    A live pipeline asks for the same window at every update; scipy.signal recomputes it
+    each time (``_general_cosine_impl``). The array is read-only so no caller can alter the
+    cached copy.
+    """
+    w = _window_array(window_key, n)
+    w.setflags(write=False)
+    return w, float(w.sum()), float(np.sum(w ** 2))
+
+
+def _window_and_sums(window_key, n: int) -> tuple[np.ndarray, float, float]:
+    """:func:`_cached_window`, or the uncached window for an unhashable spec."""
+    try:
+        return _cached_window(window_key, n)
+    except TypeError:   # unhashable window spec (e.g. a tuple holding a list)
+        w = _window_array(window_key, n)
+        return w, float(w.sum()), float(np.sum(w ** 2))
+
+
 @functools.lru_cache(maxsize=32)
 def _kernel_table(window_key) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Tabulate K(d), K(1-d)/K(1+d) for d in [-0.5, 0.5] (bins) for a named window.
@@ -171,7 +193,9 @@ class AmplitudeSpectrum(ResultMixin):
         k0 = int(np.argmin(np.abs(f - frequency)))
         lo, hi = max(k0 - search_bins, 0), min(k0 + search_bins + 1, f.size)
         k = lo + int(np.argmax(self.amplitudes[lo:hi]))
-        floor = _noise_floor(self, None)
+        # the running-median floor is needed at bin k only (same number as _noise_floor[k])
+        floor = np.zeros(f.size)
+        floor[k] = _noise_floor_at(self, None, np.array([k]))[0]
         return _interpolate_peaks(self, np.array([k]), floor)[0]
 
 
@@ -224,6 +248,37 @@ def _welch(z: np.ndarray, fs: float, segment_length: int | None, resolution: flo
             f"detrend={detrend!r} must be 'constant', 'linear' or 'none'")
     require(z.ndim == 1, f"signal must be 1-D, got shape {z.shape}")
     require(np.all(np.isfinite(z)), "signal contains NaN or inf samples")
+    n = z.size
+    nseg = _segment_length(n, fs, segment_length, resolution)
+    step = max(1, int(round(nseg * (1.0 - overlap))))
+    segs = sliding_window_view(z, nseg)[::step]
+    if detrend == "constant":
+        segs = segs - segs.mean(axis=1, keepdims=True)
+    elif detrend == "linear":
+        segs = signal.detrend(segs, axis=1, type="linear")
+    key = _window_key(window)
+    w, w_sum, w2_sum = _window_and_sums(key, nseg)
+    if segs.flags.writeable and segs.flags.owndata:
+        segs *= w           # the detrended copy is ours: window it in place
+        tapered = segs
+    else:
+        tapered = segs * w
+    if onesided:
+        spec = sfft.rfft(tapered, axis=1)
+    else:
+        # the tapered copy is a temporary: transform it in place (same numbers, no new buffer)
+        spec = sfft.fft(tapered, axis=1, overwrite_x=True)
+    power = np.mean(np.abs(spec) ** 2, axis=0) / w_sum ** 2
+    if not onesided:
+        power = sfft.fftshift(power)   # shifting the averaged power = averaging the shifted
+    enbw = nseg * w2_sum / w_sum ** 2
+    return power, nseg, segs.shape[0], key, float(enbw)
+
+
+def _welch_reference(z: np.ndarray, fs: float, segment_length: int | None,
+                     resolution: float | None, overlap: float, window, detrend: str,
+                     onesided: bool):
+    """The original (uncached, out-of-place) :func:`_welch`, kept as the tests' reference."""
     n = z.size
     nseg = _segment_length(n, fs, segment_length, resolution)
     step = max(1, int(round(nseg * (1.0 - overlap))))
@@ -355,18 +410,50 @@ class SpectralPeaks(ResultMixin):
         return min(self.peaks, key=lambda p: abs(p.frequency - frequency))
 
 
+@functools.lru_cache(maxsize=64)
 def _chi2_mean_over_median(dof: float) -> float:
     return dof / stats.chi2.median(dof)
+
+
+@functools.lru_cache(maxsize=256)
+def _chi2_isf(q: float, dof: float) -> float:
+    """stats.chi2.isf(q, dof), cached (find_peaks asks for the same one at every update)."""
+    return float(stats.chi2.isf(q, dof))
+
+
+def _floor_size(n: int, floor_bins: int | None) -> int:
+    if floor_bins is None:
+        floor_bins = int(min(max(33, n // 16), 257))
+    return max(3, min(int(floor_bins), n))
 
 
 def _noise_floor(spec: AmplitudeSpectrum, floor_bins: int | None) -> np.ndarray:
     """Local noise-floor amplitude per bin: bias-corrected running median of the power."""
     n = spec.amplitudes.size
-    if floor_bins is None:
-        floor_bins = int(min(max(33, n // 16), 257))
-    floor_bins = max(3, min(int(floor_bins), n))
+    floor_bins = _floor_size(n, floor_bins)
     power = spec.amplitudes ** 2
     med = ndimage.median_filter(power, size=floor_bins, mode="reflect")
+    dof = 2.0 * spec.n_segments
+    return np.sqrt(med * _chi2_mean_over_median(dof))
+
+
+def _noise_floor_at(spec: AmplitudeSpectrum, floor_bins: int | None, ks: np.ndarray
+                    ) -> np.ndarray:
+    """:func:`_noise_floor` at the bins ``ks`` only (the same numbers, O(len(ks) floor_bins)).
+
+    Same window as ``ndimage.median_filter(size=s, mode="reflect")``: bins
+    ``k - s//2 .. k - s//2 + s - 1``, mirrored about the edges (``d c b a | a b c d``), and the
+    same order statistic (rank ``s//2`` of the sorted window, the upper median for even s).
+    """
+    amp = spec.amplitudes
+    n = amp.size
+    s = _floor_size(n, floor_bins)
+    ks = np.asarray(ks, dtype=np.intp)
+    j = ks[:, None] - s // 2 + np.arange(s)[None, :]
+    j = np.mod(j, 2 * n)                  # reflect: period 2n, mirrored second half
+    j = np.where(j >= n, 2 * n - 1 - j, j)
+    win = amp[j] ** 2
+    med = np.partition(win, s // 2, axis=1)[:, s // 2]
     dof = 2.0 * spec.n_segments
     return np.sqrt(med * _chi2_mean_over_median(dof))
 
@@ -479,7 +566,7 @@ def find_peaks(spectrum: AmplitudeSpectrum, *, min_snr_db: float = 10.0,
     # the mean removal leaves a kernel-shaped notch at DC: no line inside its main lobe
     band &= np.abs(f) >= np.ceil(half_width) * spectrum.resolution - 1e-12 * spectrum.resolution
     n_band = max(int(band.sum()), 1)
-    fa_ratio = stats.chi2.isf(false_alarm / n_band, dof) / dof   # power ratio
+    fa_ratio = _chi2_isf(false_alarm / n_band, dof) / dof   # power ratio
     thr_db = max(min_snr_db, 10.0 * np.log10(fa_ratio))
     thr = floor * 10.0 ** (thr_db / 20.0)
     amax = float(amp[band].max()) if band.any() else 0.0

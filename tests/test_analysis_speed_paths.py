@@ -1,0 +1,205 @@
+"""Fast paths of the spectrum / Poincare / 0-1 / ring-buffer code against their references.
+
+Every faster exact replacement (cached windows, in-place FFTs, a point-wise running median, a
+compiled residue-class spread, a compiled variance, slice copies in the ring buffer) is
+compared here with the original algorithm, kept as a private reference function, on periodic,
+period-n, quasi-periodic and chaotic inputs: the numbers agree to ~1e-12 (in practice bit for
+bit) and the derived decisions (peaks, classifications) are the same.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import numpy as np
+import pytest
+
+import systems
+from rotor_twin.analysis import (amplitude_spectrum, classify_section, find_peaks, full_spectrum,
+                                 stroboscopic_section)
+from rotor_twin.analysis import poincare as P
+from rotor_twin.analysis import spectrum as S
+
+RTOL = 1e-12
+TP = 2 * np.pi
+FS = 1000.0
+
+
+# --------------------------------------------------------------------------------------
+# representative signals
+# --------------------------------------------------------------------------------------
+@functools.lru_cache(maxsize=None)
+def _signals() -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """(x, y) probe-like pairs: periodic, period-2, quasi-periodic, chaotic, noisy."""
+    t = np.arange(16000) / FS
+    rng = np.random.default_rng(2024)
+    f1 = 37.3
+    out = {
+        "periodic": (np.cos(TP * f1 * t) + 0.2 * np.cos(TP * 3 * f1 * t + 0.4),
+                     np.sin(TP * f1 * t) - 0.1 * np.sin(TP * 3 * f1 * t)),
+        "period2": (np.cos(TP * f1 * t) + 0.3 * np.cos(TP * f1 / 2 * t + 0.3),
+                    np.sin(TP * f1 * t) + 0.3 * np.sin(TP * f1 / 2 * t + 0.3)),
+        "quasi": (np.cos(TP * f1 * t) + 0.4 * np.cos(TP * f1 * (np.sqrt(2) - 1) * t),
+                  0.7 * np.sin(TP * f1 * t) - 0.4 * np.sin(TP * f1 * (np.sqrt(2) - 1) * t)),
+    }
+    lor = systems.lorenz_rk4(t.size, dt=0.005)
+    out["chaotic"] = (lor[:, 0], lor[:, 1])
+    x, y = out["periodic"]
+    out["noisy"] = (x + 0.3 * rng.standard_normal(t.size), y + 0.3 * rng.standard_normal(t.size))
+    return out
+
+
+SIGNALS = ["periodic", "period2", "quasi", "chaotic", "noisy"]
+
+
+# --------------------------------------------------------------------------------------
+# spectrum: cached window, in-place FFT, shifted average
+# --------------------------------------------------------------------------------------
+@pytest.mark.parametrize("kind", SIGNALS)
+@pytest.mark.parametrize("window,detrend,overlap,seg", [
+    ("hann", "constant", 0.5, 4000), ("flattop", "linear", 0.25, 3000),
+    (("kaiser", 8.0), "none", 0.0, 16000), ("blackmanharris", "constant", 0.75, 1024)])
+def test_welch_matches_reference(kind, window, detrend, overlap, seg):
+    x, y = _signals()[kind]
+    for z, onesided in ((x, True), (x + 1j * y, False)):
+        new = S._welch(z, FS, seg, None, overlap, window, detrend, onesided)
+        ref = S._welch_reference(z, FS, seg, None, overlap, window, detrend, onesided)
+        np.testing.assert_allclose(new[0], ref[0], rtol=RTOL, atol=0)
+        assert new[1:4] == ref[1:4]
+        assert new[4] == pytest.approx(ref[4], rel=RTOL)
+    # the cached window is read-only and the input is left untouched
+    w, _, _ = S._cached_window(S._window_key(window), seg)
+    assert not w.flags.writeable
+    assert np.array_equal(x, _signals()[kind][0])
+
+
+@pytest.mark.parametrize("n,floor_bins", [(1, None), (2, None), (5, 4), (33, 3), (200, None),
+                                          (200, 34), (1025, 257), (1025, 256), (300, 300),
+                                          (10001, None)])
+def test_pointwise_noise_floor_matches_median_filter(n, floor_bins):
+    rng = np.random.default_rng(n)
+    base = S.amplitude_spectrum(rng.standard_normal(64), FS, segment_length=16)
+    spec = dataclasses.replace(base, amplitudes=rng.chisquare(2, n) ** 0.5)
+    full = S._noise_floor(spec, floor_bins)
+    ks = np.arange(spec.amplitudes.size)
+    np.testing.assert_array_equal(S._noise_floor_at(spec, floor_bins, ks), full)
+
+
+@pytest.mark.parametrize("kind", SIGNALS)
+def test_line_at_and_whirl_match_full_floor(kind):
+    x, y = _signals()[kind]
+    fs2 = full_spectrum(x, y, FS, segment_length=4000)
+    floor = S._noise_floor(fs2, None)
+    for f in (37.3, -37.3, 18.65, -111.9, 15.45, 250.0):
+        new = fs2.line_at(f)
+        f_axis = np.asarray(fs2.frequencies)
+        k0 = int(np.argmin(np.abs(f_axis - f)))
+        lo, hi = max(k0 - 2, 0), min(k0 + 3, f_axis.size)
+        k = lo + int(np.argmax(fs2.amplitudes[lo:hi]))
+        ref = S._interpolate_peaks(fs2, np.array([k]), floor)[0]
+        assert new == ref
+    wh = fs2.whirl(37.3)
+    assert wh.direction in ("forward", "backward", "none")
+
+
+@pytest.mark.parametrize("kind", SIGNALS)
+def test_find_peaks_unchanged_by_the_caches(kind):
+    x, _ = _signals()[kind]
+    spec = amplitude_spectrum(x, FS, segment_length=4000)
+    peaks = find_peaks(spec)
+    S._chi2_isf.cache_clear()
+    S._chi2_mean_over_median.cache_clear()
+    S._cached_window.cache_clear()
+    again = find_peaks(amplitude_spectrum(x, FS, segment_length=4000))
+    assert peaks == again
+    # the reference spectrum gives the same lines
+    power, nseg, nsegs, key, enbw = S._welch_reference(x, FS, 4000, None, 0.5, "hann",
+                                                       "constant", True)
+    amp = np.sqrt(power)
+    amp[1:] *= 2.0
+    amp[-1] /= 2.0
+    ref_spec = dataclasses.replace(spec, amplitudes=amp, enbw_bins=enbw)
+    ref = find_peaks(ref_spec)
+    np.testing.assert_allclose(peaks.frequencies, ref.frequencies, rtol=RTOL)
+    np.testing.assert_allclose(peaks.amplitudes, ref.amplitudes, rtol=RTOL)
+    assert [p.bin_index for p in peaks.peaks] == [p.bin_index for p in ref.peaks]
+    if kind != "chaotic":
+        assert len(peaks) >= 1
+
+
+# --------------------------------------------------------------------------------------
+# Poincare: compiled variance and residue-class spreads
+# --------------------------------------------------------------------------------------
+def _section_inputs() -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    t = np.arange(0, 300 * TP, TP / 32)
+    w = np.sqrt(2.0) - 1.0
+    ueda = systems.duffing_rk4(t.size, TP / 32, delta=0.05, alpha=0.0, beta=1.0, gamma=7.5,
+                               omega=1.0, y0=(3.0, 0.0), t_transient=100 * TP)
+    noise = 0.02 * np.random.default_rng(5).standard_normal((t.size, 2))
+    d = np.exp(-0.0004 * t)
+    return {
+        "p1": (t, np.column_stack([np.cos(t) + 0.3 * np.sin(3 * t),
+                                   -np.sin(t) + 0.9 * np.cos(3 * t)])),
+        "p3": (t, np.column_stack([np.cos(t) + 0.4 * np.cos(t / 3 + 0.3),
+                                   -np.sin(t) - 0.4 / 3 * np.sin(t / 3 + 0.3)]) + noise),
+        "qp": (t, np.column_stack([np.cos(t) + 0.4 * np.cos(w * t),
+                                   -np.sin(t) - 0.4 * w * np.sin(w * t)])),
+        "small_torus": (t, np.column_stack([np.cos(t) + 0.05 * np.cos(w * t),
+                                            -np.sin(t) - 0.05 * w * np.sin(w * t)])),
+        "spiral": (t, np.column_stack([d * np.cos(w * t), -d * w * np.sin(w * t)])),
+        "chaotic": (t, ueda),
+    }
+
+
+SECTIONS = ["p1", "p3", "qp", "small_torus", "spiral", "chaotic"]
+
+
+@pytest.mark.parametrize("layout", ["C", "F", "strided", "one_column", "four_columns"])
+def test_reference_scale_matches_numpy(layout):
+    t, x = _section_inputs()["chaotic"]
+    wide = np.column_stack([t, x, x[:, ::-1] * 3.0, t])
+    arr = {"C": np.ascontiguousarray(x), "F": np.asfortranarray(x), "strided": wide[:, 1:3],
+           "one_column": x[:, :1], "four_columns": wide[:, 1:5]}[layout]
+    assert P._reference_scale(arr) == pytest.approx(P._reference_scale_reference(arr), rel=RTOL)
+
+
+@pytest.mark.parametrize("kind", SECTIONS)
+@pytest.mark.parametrize("method", ["cubic", "linear"])
+def test_group_spreads_match_per_n_loop(kind, method):
+    t, x = _section_inputs()[kind]
+    sec = stroboscopic_section(t, x, excitation_period=TP, method=method)
+    pts = sec.points
+    for p in (pts, pts[pts.shape[0] // 2:], pts[:, :1], np.column_stack([pts, 2.0 * pts[:, ::-1]]),
+              np.column_stack([pts] * 4)):          # d = 2, 2, 1, 4, 8 (numpy order path)
+        n_max = min(16, p.shape[0] // 5)
+        ref = np.array([P._group_spread(p, n)[0] for n in range(1, n_max + 1)])
+        np.testing.assert_allclose(P._group_spreads(p, n_max), ref, rtol=RTOL, atol=0)
+
+
+def _fields(c):
+    d = dataclasses.asdict(c)
+    return {k: v for k, v in d.items()}
+
+
+@pytest.mark.parametrize("kind", SECTIONS)
+def test_classification_matches_reference_path(kind, monkeypatch):
+    t, x = _section_inputs()[kind]
+    sec = stroboscopic_section(t, x, excitation_period=TP)
+    new = classify_section(sec)
+    monkeypatch.setattr(P, "_group_spreads", lambda p, n_max: np.array(
+        [P._group_spread(p, n)[0] for n in range(1, n_max + 1)], dtype=float))
+    monkeypatch.setattr(P, "_reference_scale", P._reference_scale_reference)
+    sec_ref = stroboscopic_section(t, x, excitation_period=TP)
+    assert sec_ref.reference_scale == pytest.approx(sec.reference_scale, rel=RTOL)
+    ref = classify_section(sec_ref)
+    assert (new.kind, new.period, new.reasons) == (ref.kind, ref.period, ref.reasons)
+    a, b = _fields(new), _fields(ref)
+    for k in a:
+        if isinstance(a[k], np.ndarray):
+            np.testing.assert_allclose(a[k], b[k], rtol=RTOL, atol=0, err_msg=k)
+        elif isinstance(a[k], float):
+            assert a[k] == pytest.approx(b[k], rel=RTOL, nan_ok=True), k
+    expected = {"p1": "periodic", "p3": "periodic", "qp": "quasi_periodic",
+                "small_torus": "quasi_periodic", "spiral": "transient", "chaotic": "scattered"}
+    assert new.kind == expected[kind], new.reasons
