@@ -139,6 +139,7 @@ def breakdown(sc, out: Path, duration: float) -> dict[str, float]:
     from rotor_twin.streams import StreamEncoder, stamp
     from rotor_twin_msgs_py import topics as T
     from rotor_twin_msgs_py.blocks import SignalBlock, decode_scenario
+    from rotor_twin_msgs_py.cdr import ns
     from rotor_twin_msgs_py.diagnostics import to_rclpy
     from rotor_twin_msgs_py.qos import profile
 
@@ -166,10 +167,7 @@ def breakdown(sc, out: Path, duration: float) -> dict[str, float]:
             t1 = pc()
             msgs = enc.block_msgs(blk)
             t2 = pc()
-            for topic, t, msg in msgs:
-                raw = msg if isinstance(msg, (bytes, bytearray, memoryview)) else \
-                    serialize_message(msg)  # older StreamEncoder returned rclpy messages
-                bag.write(topic, max(0, int(round(t * 1e9))), raw)
+            bag.write_many([(topic, ns(t), raw) for topic, t, raw in msgs])
             t3 = pc()
             sb = SignalBlock(t=blk.t, y=blk.y, names=enc.names, units=enc.units, dt=sim.dt)
             for upd in pipe.feed(sb):

@@ -67,8 +67,7 @@ def simulate_to_bag(scenario: Scenario, out: str | Path, duration: float | None 
 
         with bar(total=dur, unit="sim s", enabled=progress) as pbar:
             for blk in sim.blocks(dur):
-                for topic, t, raw in enc.block_msgs(blk):
-                    bag.write(topic, _ns(t), raw)
+                bag.write_many([(topic, _ns(t), raw) for topic, t, raw in enc.block_msgs(blk)])
                 if pipe is not None:
                     from rotor_twin_msgs_py.blocks import SignalBlock
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from rotor_twin.config import Scenario
 from rotor_twin.models.base import DivergenceError, DrivetrainModel
@@ -53,6 +54,69 @@ def keyphasor_events(t_prev: float, a_prev: float, t: np.ndarray, a: np.ndarray)
     return np.asarray(out)
 
 
+@njit(cache=True)
+def _simple_events(t_prev, a_prev, t, A, times, which):  # pragma: no cover - compiled
+    """Forward passes of multiples of 2π, at most one per sample, column by column.
+
+    Fills ``times``/``which`` (column-major order) with the expression of
+    :func:`keyphasor_events`; returns the count, -1 if a column turns backwards or passes
+    several multiples within a sample (the caller takes the general path), -2 if the output
+    arrays are full.
+    """
+    n, k = A.shape
+    two_pi = 2 * np.pi
+    count = 0
+    for j in range(k):
+        a0 = a_prev[j]
+        t0 = t_prev
+        r0 = np.floor(a0 / two_pi)
+        for i in range(n):
+            a1 = A[i, j]
+            r1 = np.floor(a1 / two_pi)
+            d = r1 - r0
+            if d != 0.0:
+                if d != 1.0:
+                    return -1
+                if count == times.size:
+                    return -2
+                frac = (two_pi * r1 - a0) / (a1 - a0)
+                times[count] = t0 + frac * (t[i] - t0)
+                which[count] = j
+                count += 1
+            a0, t0, r0 = a1, t[i], r1
+    return count
+
+
+def keyphasor_events_all(t_prev: float, a_prev: np.ndarray, t: np.ndarray, A: np.ndarray
+                         ) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`keyphasor_events` of every column of ``A`` (n, k) at once, in time order.
+
+    Returns ``(times, column)``: the event times, ascending (ties in column order), and the
+    column of each. The same numbers as :func:`keyphasor_events` column by column (the same
+    expression, compiled); when a column turns backwards or passes several multiples of 2π
+    within one sample, the whole block takes that function's general path column by column.
+    """
+    A = np.ascontiguousarray(A, dtype=float)
+    a_prev = np.ascontiguousarray(a_prev, dtype=float)
+    t = np.ascontiguousarray(t, dtype=float)
+    cap = 4 * A.shape[1] + 64
+    while True:
+        times = np.empty(cap)
+        which = np.empty(cap, dtype=np.int64)
+        count = _simple_events(float(t_prev), a_prev, t, A, times, which)
+        if count != -2:
+            break
+        cap = min(4 * cap, A.size)  # full: more room (at most one event per sample here)
+    if count >= 0:
+        times, which = times[:count], which[:count]
+    else:
+        parts = [keyphasor_events(t_prev, float(a_prev[j]), t, A[:, j]) for j in range(A.shape[1])]
+        times = np.concatenate(parts)
+        which = np.concatenate([np.full(p.size, j, dtype=np.int64) for j, p in enumerate(parts)])
+    order = np.lexsort((which, times))
+    return times[order], which[order]
+
+
 class Simulation:
     """Advance a scenario's model block by block (see the module docstring)."""
 
@@ -76,6 +140,7 @@ class Simulation:
         self.t = -sim.settle_time
         self._angle_idx = [(s.name, self.model.channel_index(s.angle_channel))
                            for s in self.model.shafts if s.events]
+        self._angle_cols = np.array([j for _, j in self._angle_idx], dtype=np.int64)
         self._last: tuple[float, np.ndarray] | None = None
         self.samples_out = 0
 
@@ -131,9 +196,11 @@ class Simulation:
         events: list[tuple[str, float]] = []
         if self._last is not None:
             t_prev, y_prev = self._last
-            for name, j in self._angle_idx:
-                events += [(name, float(te)) for te in keyphasor_events(t_prev, y_prev[j], t, y[:, j])]
-            events.sort(key=lambda e: e[1])
+            if self._angle_idx:
+                cols = self._angle_cols
+                te, which = keyphasor_events_all(t_prev, y_prev[cols], t, y[:, cols])
+                names = [name for name, _ in self._angle_idx]
+                events = [(names[w], te_) for w, te_ in zip(which.tolist(), te.tolist())]
         self._last = (float(t[-1]), y[-1].copy())
         self.samples_out += len(t)
         return SimBlock(t=t, y=y, events=events, speed=self.speed_at(self.t))

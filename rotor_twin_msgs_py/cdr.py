@@ -68,29 +68,32 @@ def clock(t: float) -> bytes:
 
 
 @functools.lru_cache(maxsize=256)
-def _time_reference_template(source: str, frame_id: str) -> tuple[bytes, int]:
-    """The bytes of a TimeReference at t = 0 and the offset of its ``time_ref`` field."""
+def _time_reference_template(source: str, frame_id: str) -> tuple[struct.Struct, bytes, bytes, bytes]:
+    """A Struct that packs a whole TimeReference, and its three constant byte runs.
+
+    Layout: [encapsulation header] [stamp sec, nanosec] [frame_id, padding] [time_ref sec,
+    nanosec] [source]; only the two times vary.
+    """
     w = _Writer()
     w.header(0, frame_id)
     w.align(4)
     off = len(w.b)
     w.time(0)
     w.string(source)
-    return bytes(w.b), off
+    b = bytes(w.b)
+    st = struct.Struct(f"<4siI{off - 12}siI{len(b) - off - 8}s")
+    return st, b[:4], b[12:off], b[off + 8:]
 
 
 def time_reference(t: float, source: str, frame_id: str) -> bytes:
     """``sensor_msgs/msg/TimeReference`` with header.stamp = time_ref = ``t``.
 
     One per keyphasor event (hundreds per simulated second): the layout depends only on the
-    strings, so a cached template gets the two time fields written in.
+    strings, so a cached Struct packs the constant parts and the two times in one call.
     """
-    tmpl, off = _time_reference_template(source, frame_id)
-    n = ns(t)
-    b = bytearray(tmpl)
-    _TIME.pack_into(b, 4, n // 1_000_000_000, n % 1_000_000_000)
-    _TIME.pack_into(b, off, n // 1_000_000_000, n % 1_000_000_000)
-    return bytes(b)
+    st, head, mid, tail = _time_reference_template(source, frame_id)
+    sec, nsec = divmod(ns(t), 1_000_000_000)
+    return st.pack(head, sec, nsec, mid, sec, nsec, tail)
 
 
 def joint_state(t: float, frame_id: str, names: Sequence[str], position: np.ndarray,

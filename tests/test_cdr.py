@@ -25,6 +25,28 @@ def test_clock_and_time_reference():
     assert r.source == "rotor" and r.time_ref.nanosec == 250000000
 
 
+def test_time_reference_template_equals_the_general_writer_for_every_string_alignment():
+    # the one-call Struct template vs the field-by-field writer (zero padding), and rclpy
+    # decodes it (rclpy's own bytes differ only in the padding, which it leaves unset)
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import TimeReference
+
+    for frame in ("", "a", "ab", "abc", "rotor_twin"):
+        for source in ("", "x", "pinion", "motor"):
+            for t in (0.0, 1e-9, 3.999999999, 1234.5678):
+                w = cdr._Writer()
+                w.header(cdr.ns(t), frame)
+                w.time(cdr.ns(t))
+                w.string(source)
+                raw = cdr.time_reference(t, source, frame)
+                assert raw == bytes(w.b)
+                m = deserialize_message(raw, TimeReference)
+                assert (m.header.frame_id, m.source) == (frame, source)
+                n = m.time_ref.sec * 10**9 + m.time_ref.nanosec
+                assert n == cdr.ns(t) == m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+                assert len(raw) == len(serialize_message(m))
+
+
 def test_joint_state_with_odd_string_lengths():
     from sensor_msgs.msg import JointState
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from rotor_twin.config import parse_scenario
-from rotor_twin.simulation import Simulation, keyphasor_events
+from rotor_twin.simulation import Simulation, keyphasor_events, keyphasor_events_all
 
 SCEN = """
 scenario: {name: t}
@@ -34,6 +34,29 @@ def test_keyphasor_events_backwards_and_several_pulses_per_sample():
     # 0.5 -> 1.5 (k=1 at t=0.05), 1.5 -> 0.5 (k=1 at t=0.15), 0.5 -> 3.5 (k=1, 2, 3)
     np.testing.assert_allclose(ev, [0.05, 0.15, 0.2 + 0.1 * 0.5 / 3, 0.2 + 0.1 * 1.5 / 3,
                                     0.2 + 0.1 * 2.5 / 3], atol=1e-12)
+
+
+def test_keyphasor_events_of_all_shafts_at_once_equal_shaft_by_shaft():
+    # three shafts at different speeds (one turning backwards for a while, one passing two
+    # pulses in a sample): the one-call version gives the per-shaft times bit for bit, in
+    # time order with ties in shaft order
+    rng = np.random.default_rng(3)
+    t = 1e-3 * np.arange(1, 401)
+    A = np.column_stack([2 * np.pi * 37.0 * t + 0.3,
+                         2 * np.pi * (11.0 * t - 3.0 * np.maximum(0.0, t - 0.2) ** 2 * 50),
+                         2 * np.pi * 600.0 * t * (1 + 0.5 * (t > 0.3)),
+                         2 * np.pi * 37.0 * t + 0.3])  # a twin of column 0: equal times
+    A += 1e-9 * rng.standard_normal(A.shape) * [[1, 1, 1, 0]]
+    assert (np.diff(A[:, 1]) < 0).any() and (np.diff(np.floor(A[:, 2] / 2 / np.pi)) > 1).any()
+    fast = np.column_stack([A[:, 0], 2 * np.pi * 11.0 * t, 2 * np.pi * 870.0 * t, A[:, 3]])
+    for B in (A, fast, fast[:, :2]):  # the general path; the compiled one (its output grown)
+        a0 = B[0] - (B[1] - B[0])
+        te, which = keyphasor_events_all(0.0, a0, t, B)
+        expect = [(float(x), j) for j in range(B.shape[1])
+                  for x in keyphasor_events(0.0, a0[j], t, B[:, j])]
+        expect.sort(key=lambda e: e[0])  # stable: ties stay in shaft order
+        assert len(expect) > 10 and set(which.tolist()) == set(range(B.shape[1]))
+        assert [(float(x), int(w)) for x, w in zip(te, which)] == expect
 
 
 def test_ramp_speed_phase_and_keyphasor_follow_the_profile():

@@ -30,7 +30,7 @@ import operator
 import os
 import threading
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -54,6 +54,14 @@ ROS_DISTRO = "jazzy"
 COMPRESSIONS = ("none", "lz4")
 
 _typestore: Any = None
+
+
+def _which(i: int, batch: list) -> str:
+    """`` (message i of n, topic t)`` for an error about one message of a batch, else ``""``."""
+    if len(batch) == 1:
+        return ""
+    t = batch[i][0]
+    return f"; message {i} of {len(batch)}, topic {getattr(t, 'name', t)}"
 
 
 def jazzy_typestore() -> Any:
@@ -334,7 +342,9 @@ class BagWriter:
 
     def open(self) -> BagWriter:
         """Create the bag directory and the MCAP file; write the provisional metadata."""
-        from mcap.writer import CompressionType, IndexType, Writer
+        from mcap.writer import CompressionType, IndexType
+
+        from rotor_twin.bag.mcap_records import LeanWriter
 
         with self._lock:
             if self._mcap is not None or self._closed:
@@ -351,12 +361,12 @@ class BagWriter:
                                          f"{e.strerror}") from None
             self._fd = os.open(self.mcap_path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
             self._spool = _Spool(self._fd, self.fsync)
-            self._mcap = Writer(self._spool, chunk_size=self.chunk_size,
-                                compression=(CompressionType.LZ4 if self.compression == "lz4"
-                                             else CompressionType.NONE),
-                                index_types=IndexType.ALL, repeat_channels=True,
-                                repeat_schemas=True, use_chunking=True, use_statistics=True,
-                                use_summary_offsets=True, enable_crcs=True)
+            self._mcap = LeanWriter(self._spool, chunk_size=self.chunk_size,
+                                    compression=(CompressionType.LZ4 if self.compression == "lz4"
+                                                 else CompressionType.NONE),
+                                    index_types=IndexType.ALL, repeat_channels=True,
+                                    repeat_schemas=True, use_chunking=True, use_statistics=True,
+                                    use_summary_offsets=True, enable_crcs=True)
             self._mcap.start(profile="ros2", library=_library_id())
             self._spool.commit(final=False)
             self._write_metadata(STATE_RECORDING)
@@ -479,31 +489,65 @@ class BagWriter:
         ``timestamp_ns`` is the receive (log) time in integer nanoseconds, as rosbag2 stores
         it; ``publish_time_ns`` defaults to it. Flushes when a flush is due.
         """
-        try:
-            ts = operator.index(timestamp_ns)
-            pub = ts if publish_time_ns is None else operator.index(publish_time_ns)
-        except TypeError:
-            raise BagWriterError(f"timestamp_ns must be an integer number of nanoseconds "
-                                 f"(got {type(timestamp_ns).__name__})") from None
-        if not (0 <= ts < 1 << 64 and 0 <= pub < 1 << 64):
-            raise BagWriterError(f"timestamp_ns must be in [0, 2**64) (got {ts})")
-        if not isinstance(raw, (bytes, bytearray, memoryview)):
-            raise BagWriterError(f"raw must be the serialized message as bytes "
-                                 f"(got {type(raw).__name__})")
+        self._write_checked([(topic, timestamp_ns, raw,
+                              timestamp_ns if publish_time_ns is None else publish_time_ns)])
+
+    def write_many(self, messages: Iterable[tuple[str | TopicHandle, int,
+                                                  bytes | bytearray | memoryview]]) -> int:
+        """Append ``(topic, timestamp_ns, raw)`` messages in order; returns how many.
+
+        The same as :meth:`write` on each in turn (publish time = log time), with one lock, one
+        pass of the MCAP message path and one flush check for the batch: a simulator block and
+        its keyphasor pulses are written in one call. Nothing of the batch is written if one of
+        its messages is invalid (the error names it).
+        """
+        return self._write_checked([(topic, ts, raw, ts) for topic, ts, raw in messages])
+
+    def _write_checked(self, batch: list[tuple[Any, Any, Any, Any]]) -> int:
+        records = []
+        handles = []
+        for i, (topic, timestamp_ns, raw, publish_ns) in enumerate(batch):
+            try:
+                ts = operator.index(timestamp_ns)
+                pub = operator.index(publish_ns)
+            except TypeError:
+                raise BagWriterError(f"timestamp_ns must be an integer number of nanoseconds "
+                                     f"(got {type(timestamp_ns).__name__}"
+                                     f"{_which(i, batch)})") from None
+            if not (0 <= ts < 1 << 64 and 0 <= pub < 1 << 64):
+                raise BagWriterError(f"timestamp_ns must be in [0, 2**64) (got {ts}"
+                                     f"{_which(i, batch)})")
+            if type(raw) is not bytes:
+                if not isinstance(raw, (bytes, bytearray, memoryview)):
+                    raise BagWriterError(f"raw must be the serialized message as bytes "
+                                         f"(got {type(raw).__name__}{_which(i, batch)})")
+                raw = bytes(raw)
+            records.append((ts, raw, pub))
+            handles.append(topic)
         with self._lock:
             self._check_open()
-            h = self._handle(topic)
-            self._mcap.add_message(channel_id=h.channel_id, log_time=ts, data=bytes(raw),
-                                   publish_time=pub, sequence=0)
-            self._counts[h.name] += 1
-            if ts < self._last_ts:
-                self.out_of_order += 1
-            self._last_ts = max(self._last_ts, ts)
-            self._start_ns = ts if self._start_ns is None else min(self._start_ns, ts)
-            self._end_ns = max(self._end_ns, ts)
-            self._unflushed += 1
+            hs = [self._handle(t) for t in handles]
+            self._mcap.add_messages([(h.channel_id, ts, raw, pub, 0)
+                                     for h, (ts, raw, pub) in zip(hs, records)])
+            counts = self._counts
+            last = self._last_ts
+            start = self._start_ns
+            end = self._end_ns
+            for h, (ts, _, _) in zip(hs, records):
+                counts[h.name] += 1
+                if ts < last:
+                    self.out_of_order += 1
+                else:
+                    last = ts
+                if start is None or ts < start:
+                    start = ts
+                if ts > end:
+                    end = ts
+            self._last_ts, self._start_ns, self._end_ns = last, start, end
+            self._unflushed += len(records)
             if time.monotonic() - self._last_flush >= self.flush_period_s:
                 self._flush_locked()
+        return len(records)
 
     def write_msg(self, topic: str | TopicHandle, timestamp_ns: int, msg: Any) -> None:
         """Serialize a rosbags message object (Jazzy type store) and :meth:`write` it."""
