@@ -246,10 +246,18 @@ def theiler_nearest_neighbors(points: np.ndarray, theiler: int,
     integer array of the points whose neighbour is wanted. Candidates at a distance
     ``<= min_distance`` (exact repeats of the state, when ``min_distance`` > 0) are skipped as
     well. Returns ``(j, distance)``; ``j = -1`` and ``distance = inf`` where no admissible
-    neighbour exists. Implementation: k-nearest queries with k = 8, 32, 128, ... repeated only
-    for the points whose k candidates were all inadmissible (without ``min_distance``,
-    k = 2 theiler + 2 always suffices), in chunks that bound the memory, so the cost stays
-    close to one nearest-neighbour query per point.
+    neighbour exists.
+
+    Implementation: one k-d tree query with k = 3 (the point itself, and one or two
+    candidates: for a sampled flow embedded at a delay of a few samples per period the nearest
+    point outside the Theiler window is almost always among them). A point is settled by it
+    when its first admissible candidate is not the last one returned and is strictly closer
+    than the next: then it is the unique nearest admissible point, so every exact k-nearest
+    search returns it. All other points (no admissible candidate among the three, or a tie in
+    distance) go to :func:`_theiler_nearest_neighbors_reference`: k-nearest queries with
+    k = 8, 32, 128, ... on the same tree, so that the result, ties included, is exactly that of
+    the k = 8, 32, ... search alone (the previous implementation, kept for the tests), at about
+    half its cost.
     """
     pts = np.asarray(points, dtype=float)
     if pts.ndim != 2:
@@ -259,6 +267,40 @@ def theiler_nearest_neighbors(points: np.ndarray, theiler: int,
     if tree is None:
         tree = cKDTree(pts)
     q = np.arange(M) if query is None else np.asarray(query, dtype=np.int64)
+    nn = np.full(q.size, -1, dtype=np.int64)
+    dist = np.full(q.size, np.inf)
+    k = min(3, M)
+    if q.size == 0 or k < 2:
+        return _theiler_nearest_neighbors_reference(pts, theiler, q, tree, min_distance)
+    d, j = tree.query(pts if query is None else pts[q], k=k)
+    ok = (np.abs(j - q[:, None]) > theiler) & (d > min_distance) & (j < M)
+    first = ok.argmax(axis=1)
+    rows = np.arange(q.size)
+    d_first = d[rows, first]
+    settled = ok[rows, first] & (first < k - 1) & (d_first < d[rows, np.minimum(first + 1, k - 1)])
+    nn[settled] = j[rows, first][settled]
+    dist[settled] = d_first[settled]
+    rest = np.flatnonzero(~settled)
+    if rest.size:
+        nn[rest], dist[rest] = _theiler_nearest_neighbors_reference(pts, theiler, q[rest], tree,
+                                                                     min_distance)
+    return nn, dist
+
+
+def _theiler_nearest_neighbors_reference(pts: np.ndarray, theiler: int, q: np.ndarray | None,
+                                         tree: cKDTree | None,
+                                         min_distance: float) -> tuple[np.ndarray, np.ndarray]:
+    """Theiler-window nearest neighbours by k-nearest queries with k = 8, 32, 128, ...
+
+    Repeated only for the points whose k candidates were all inadmissible (without
+    ``min_distance``, k = 2 theiler + 2 always suffices), in chunks that bound the memory.
+    This was :func:`theiler_nearest_neighbors` itself; it now serves the points the k = 3
+    query does not settle, and the tests as the reference.
+    """
+    M = pts.shape[0]
+    if tree is None:
+        tree = cKDTree(pts)
+    q = np.arange(M) if q is None else np.asarray(q, dtype=np.int64)
     nn = np.full(q.size, -1, dtype=np.int64)
     dist = np.full(q.size, np.inf)
     todo = np.arange(q.size)

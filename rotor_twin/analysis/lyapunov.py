@@ -29,9 +29,87 @@ from rotor_twin.analysis.errors import AnalysisInputError, InsufficientDataError
 __all__ = ["LyapunovResult", "largest_lyapunov", "compare_exponents"]
 
 
+#: pairs whose ln-distances share one logarithm (of the product of their squared distances)
+_GROUP = 8
+#: squared distances in [_SAFE_LO, _SAFE_HI] can be multiplied _GROUP at a time without under-
+#: or overflow (every partial product stays within 1e+-296, far from the subnormal range)
+_SAFE_LO = 1e-37
+_SAFE_HI = 1e37
+
+
 @njit(cache=True)
-def _divergence_sums(Y, V, ii, jj, ts, blk, n_blocks, k0, k1):  # pragma: no cover
-    """Sums of ln|Y[i+k] - Y[j+k] - ts V[j+k]| and pair counts per block, for k0 <= k < k1."""
+def _divergence_sums(YT, VT, ii, jj, ts, blk, n_blocks, k0, k1):  # pragma: no cover
+    """Sums of ln|Y[i+k] - Y[j+k] - ts V[j+k]| and pair counts per block, for k0 <= k < k1.
+
+    ``YT``, ``VT`` are the transposed (m, M) C-contiguous points and velocities, so that the
+    inner loop runs over k on contiguous memory and is vectorised. The squared distances of up
+    to ``_GROUP`` consecutive pairs of one block are multiplied and one logarithm is taken of
+    the product (ln a + ln b = ln ab), when all of them lie in [_SAFE_LO, _SAFE_HI]; otherwise
+    (a zero distance, or an extreme one) each gets its own logarithm as in
+    :func:`_divergence_sums_reference`. The squared distances are bit-identical to the
+    reference's; the sums differ by round-off (~1e-15 relative).
+    """
+    m = YT.shape[0]
+    n = k1 - k0
+    S = np.zeros((n_blocks, n))
+    C = np.zeros((n_blocks, n))
+    A = np.empty((_GROUP, n))
+    P = np.empty(n)
+    lo = np.empty(n)
+    hi = np.empty(n)
+    npairs = ii.size
+    p = 0
+    while p < npairs:
+        b = blk[p]
+        end = p + 1
+        while end < npairs and end - p < _GROUP and blk[end] == b:
+            end += 1
+        ng = end - p
+        for g in range(ng):
+            i = ii[p + g] + k0
+            j = jj[p + g] + k0
+            t = ts[p + g]
+            row = A[g]
+            yi = YT[0, i:i + n]
+            yj = YT[0, j:j + n]
+            vj = VT[0, j:j + n]
+            for k in range(n):
+                d = yi[k] - yj[k] - t * vj[k]
+                row[k] = d * d
+            for q in range(1, m):
+                yi = YT[q, i:i + n]
+                yj = YT[q, j:j + n]
+                vj = VT[q, j:j + n]
+                for k in range(n):
+                    d = yi[k] - yj[k] - t * vj[k]
+                    row[k] += d * d
+        for k in range(n):
+            P[k] = A[0, k]
+            lo[k] = A[0, k]
+            hi[k] = A[0, k]
+        for g in range(1, ng):
+            for k in range(n):
+                a = A[g, k]
+                P[k] *= a
+                lo[k] = min(lo[k], a)
+                hi[k] = max(hi[k], a)
+        for k in range(n):
+            if lo[k] >= _SAFE_LO and hi[k] <= _SAFE_HI:
+                S[b, k] += 0.5 * math.log(P[k])
+                C[b, k] += ng
+            else:
+                for g in range(ng):
+                    a = A[g, k]
+                    if a > 0.0:
+                        S[b, k] += 0.5 * math.log(a)
+                        C[b, k] += 1.0
+        p = end
+    return S, C
+
+
+@njit(cache=True)
+def _divergence_sums_reference(Y, V, ii, jj, ts, blk, n_blocks, k0, k1):  # pragma: no cover
+    """Reference for :func:`_divergence_sums`: one logarithm per pair and step, on (M, m) rows."""
     m = Y.shape[1]
     S = np.zeros((n_blocks, k1 - k0))
     C = np.zeros((n_blocks, k1 - k0))
@@ -235,15 +313,18 @@ def largest_lyapunov(x, dt: float = 1.0, *, delay: int | None = None,
         ts = np.zeros(ii.size)
     blk = np.minimum((np.arange(ii.size) * n_blocks) // ii.size, n_blocks - 1).astype(np.int64)
 
-    # divergence curve, extended until saturated (auto horizon)
-    S, C = _divergence_sums(Y, V, ii, jj, ts, blk, n_blocks, 0, K + 1)
+    # divergence curve, extended until saturated (auto horizon; each extension computes only
+    # the new steps)
+    YT = np.ascontiguousarray(Y.T)
+    VT = np.ascontiguousarray(V.T)
+    S, C = _divergence_sums(YT, VT, ii, jj, ts, blk, n_blocks, 0, K + 1)
     y_top = math.log(rms * math.sqrt(2.0)) if rms > 0 else 0.0
     while horizon is None and K < K_max:
         curve = S.sum(0) / np.maximum(C.sum(0), 1.0)
         if not _still_rising(curve, h, y_top):
             break
         K_new = min(2 * K, K_max)
-        S2, C2 = _divergence_sums(Y, V, ii, jj, ts, blk, n_blocks, K + 1, K_new + 1)
+        S2, C2 = _divergence_sums(YT, VT, ii, jj, ts, blk, n_blocks, K + 1, K_new + 1)
         S = np.concatenate([S, S2], axis=1)
         C = np.concatenate([C, C2], axis=1)
         K = K_new
