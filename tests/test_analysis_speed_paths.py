@@ -203,3 +203,113 @@ def test_classification_matches_reference_path(kind, monkeypatch):
     expected = {"p1": "periodic", "p3": "periodic", "qp": "quasi_periodic",
                 "small_torus": "quasi_periodic", "spiral": "transient", "chaotic": "scattered"}
     assert new.kind == expected[kind], new.reasons
+
+
+# --------------------------------------------------------------------------------------
+# 0-1 test: blocked K_c, cached oscillatory term
+# --------------------------------------------------------------------------------------
+def _chaos01_series() -> dict[str, np.ndarray]:
+    n = 4000
+    k = np.arange(n)
+    lor = systems.lorenz_rk4(4 * n, dt=0.01)[::4, 0]
+    rng = np.random.default_rng(9)
+    return {"periodic": np.cos(0.7 * k) + 0.3 * np.cos(2.1 * k + 0.2),
+            "quasi": np.cos(0.7 * k) + 0.5 * np.cos(0.7 * (np.sqrt(5) - 1) * k),
+            "chaotic": lor, "logistic": systems.logistic(n),
+            "noisy": np.cos(0.7 * k) + 0.2 * rng.standard_normal(n)}
+
+
+@pytest.mark.parametrize("kind", ["periodic", "quasi", "chaotic", "logistic", "noisy"])
+@pytest.mark.parametrize("n_c,n", [(100, 4000), (37, 1200), (1, 500)])
+def test_kc_blocks_match_reference(kind, n_c, n):
+    from rotor_twin.analysis import chaos01 as C01
+    phi = _chaos01_series()[kind][:n]
+    c = np.sort(np.random.default_rng(0).uniform(np.pi / 5, 4 * np.pi / 5, n_c))
+    n_cut = n // 10
+    new = C01._kc(phi, c, n_cut)
+    ref = C01._kc_reference(phi, c, n_cut)
+    np.testing.assert_allclose(new, ref, rtol=RTOL, atol=1e-13)
+    assert float(np.median(new)) == pytest.approx(float(np.median(ref)), rel=RTOL, abs=1e-13)
+
+
+def test_chaos01_verdicts_with_blocks():
+    from rotor_twin.analysis import chaos01_test
+    s = _chaos01_series()
+    assert chaos01_test(s["periodic"], subsample=1).K < 0.2
+    assert chaos01_test(s["logistic"], subsample=1).K > 0.8
+
+
+# --------------------------------------------------------------------------------------
+# combination labels: all lines at once, cached grid and labels
+# --------------------------------------------------------------------------------------
+@pytest.mark.parametrize("bases", [{"f1": 30.0, "f2": 36.0}, {"fa": 237.25, "fb": 126.2496},
+                                   {"a": 25.0, "b": 13.9, "m": 575.0}, {"x": 10.0}])
+@pytest.mark.parametrize("half_integer", [False, True])
+def test_label_combinations_match_reference(bases, half_integer):
+    from rotor_twin.analysis import combinations as CB
+    rng = np.random.default_rng(1)
+    fb = list(bases.values())
+    exact = [fb[0], 2 * fb[0], fb[-1] - fb[0] if len(fb) > 1 else 3 * fb[0], 1.5 * fb[0]]
+    f = np.concatenate([rng.uniform(1, 600, 25), exact, [60.0, 72.0, 132.0, 12.0, 6.0]])
+    for freqs in (f, -f[:12], np.array([])):
+        kw = dict(resolution=0.5, half_integer=half_integer, base_uncertainty=0.01)
+        new = CB.label_combinations(freqs, bases, **kw)
+        ref = CB._label_combinations_reference(freqs, bases, **kw)
+        assert repr(new) == repr(ref)      # repr: NaN amplitudes compare equal, floats exactly
+    kinds = {lab.kind for lab in CB.label_combinations(f, bases, resolution=0.5).labels}
+    assert "unexplained" in kinds and ({"harmonic", "ambiguous"} & kinds)
+
+
+@pytest.mark.parametrize("kind", SIGNALS)
+def test_label_combinations_on_spectral_peaks(kind):
+    from rotor_twin.analysis import combinations as CB
+    x, _ = _signals()[kind]
+    peaks = find_peaks(amplitude_spectrum(x, FS, segment_length=4000))
+    bases = {"fa": 37.3, "fb": 37.3 * (np.sqrt(2) - 1)}
+    for kw in ({}, {"max_order": 6, "tolerance_bins": 0.2}):
+        assert repr(CB.label_combinations(peaks, bases, **kw)) == \
+            repr(CB._label_combinations_reference(peaks, bases, **kw))
+
+
+# --------------------------------------------------------------------------------------
+# ring buffer: slice copies instead of fancy indexing
+# --------------------------------------------------------------------------------------
+def test_ring_buffer_slices_match_fancy_indexing():
+    from rotor_twin.analysis import RingBuffer
+    rng = np.random.default_rng(4)
+    buf = RingBuffer(capacity=97, channels=["x", "y", "z"])
+    ref_t, ref_x = np.empty(0), np.empty((0, 3))
+    t0 = 0.0
+    for m in [1, 5, 96, 97, 3, 200, 50, 13, 0, 1, 60, 97, 2]:
+        t = t0 + np.arange(1, m + 1) * 0.01
+        x = rng.standard_normal((m, 3))
+        t0 = t[-1] if m else t0
+        buf.append(t, x)
+        ref_t, ref_x = np.concatenate([ref_t, t])[-97:], np.concatenate([ref_x, x])[-97:]
+        for n in (None, 0, 1, 10, 96, 97, 500):
+            w, r = buf.last(n), buf._last_reference(n)
+            np.testing.assert_array_equal(w.t, r.t)
+            np.testing.assert_array_equal(w.data, r.data)
+        np.testing.assert_array_equal(buf.last().t, ref_t)
+        np.testing.assert_array_equal(buf.last().data, ref_x)
+        assert buf.last_time == (ref_t[-1] if ref_t.size else None)
+    w = buf.last()
+    w.data[:] = 0.0                      # a copy: the buffer is not changed
+    assert np.array_equal(buf.last().data, ref_x)
+
+
+@pytest.mark.parametrize("kind", SIGNALS)
+def test_line_structure_with_cached_quantiles(kind, monkeypatch):
+    from scipy import stats
+
+    from rotor_twin.analysis import line_structure
+    from rotor_twin.analysis import regime as RG
+    x, _ = _signals()[kind]
+    spec = amplitude_spectrum(x, FS, segment_length=4000)
+    peaks = find_peaks(spec)
+    new = [line_structure(spec, peaks, forcing_frequency=ff) for ff in (None, 37.3)]
+    monkeypatch.setattr(RG, "_chi2_median", lambda dof: stats.chi2.median(dof))
+    monkeypatch.setattr(RG, "label_combinations", __import__(
+        "rotor_twin.analysis.combinations", fromlist=["x"])._label_combinations_reference)
+    ref = [line_structure(spec, peaks, forcing_frequency=ff) for ff in (None, 37.3)]
+    assert repr(new) == repr(ref)

@@ -1,6 +1,7 @@
 """The 0-1 test for chaos (Gottwald & Melbourne), correlation method with modified MSD."""
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -162,8 +163,63 @@ def _translation(phi, c):  # pragma: no cover
     return z, S2
 
 
+_KC_BLOCK_BYTES = 1 << 20   # complex work arrays of at most ~1 MB per block of c
+
+
 def _kc(phi: np.ndarray, c: np.ndarray, n_cut: int) -> np.ndarray:
-    """K_c for each c (correlation of n with the modified MSD D_c(n), n = 1..n_cut)."""
+    """K_c for each c (correlation of n with the modified MSD D_c(n), n = 1..n_cut).
+
+    The c are processed in blocks whose (block, nfft) complex arrays stay below ~1 MB: the
+    numbers per c are those of :func:`_kc_reference` (each row is transformed on its own),
+    but the temporaries are reused from the heap instead of being freshly mapped (and
+    page-faulted) at every call, which was half the cost of one 100 x 4096 call.
+    """
+    phi = np.ascontiguousarray(phi, dtype=float)
+    c = np.ascontiguousarray(c, dtype=float)
+    N = phi.size
+    nfft = 1 << int(math.ceil(math.log2(N + n_cut)))
+    block = max(1, _KC_BLOCK_BYTES // (16 * nfft))
+    if c.size <= block:
+        return _kc_block(phi, c, n_cut, nfft)
+    return np.concatenate([_kc_block(phi, c[i:i + block], n_cut, nfft)
+                           for i in range(0, c.size, block)])
+
+
+@functools.lru_cache(maxsize=8)
+def _oscillatory_term(c_bytes: bytes, n_cut: int) -> tuple[np.ndarray, np.ndarray]:
+    """(1 - cos(n c)) for n = 1..n_cut (rows: c) and 1 - cos(c), read-only, cached: the c of
+    a fixed seed are the same at every call."""
+    c = np.frombuffer(c_bytes, dtype=float)
+    n = np.arange(1, n_cut + 1)
+    num = 1.0 - np.cos(np.outer(c, n))
+    den = (1.0 - np.cos(c))[:, None]
+    num.setflags(write=False)
+    den.setflags(write=False)
+    return num, den
+
+
+def _kc_block(phi: np.ndarray, c: np.ndarray, n_cut: int, nfft: int) -> np.ndarray:
+    """:func:`_kc` for one block of c (the operations of :func:`_kc_reference`)."""
+    N = phi.size
+    z, S2 = _translation(phi, c)
+    n = np.arange(1, n_cut + 1)
+    F = sfft.fft(z, nfft, axis=1)
+    R = sfft.ifft(np.conj(F) * F, axis=1, overwrite_x=True)[:, 1: n_cut + 1]
+    tot = (S2[:, N][:, None] - S2[:, n]) + S2[:, N - n] - 2.0 * R.real
+    M = tot / (N - n)[None, :]
+    Ephi = phi.mean()
+    num, den = _oscillatory_term(c.tobytes(), int(n_cut))
+    V = Ephi ** 2 * num / den
+    D = M - V
+    xi = n - n.mean()
+    Dc = D - D.mean(axis=1, keepdims=True)
+    num_k = Dc @ xi
+    den_k = np.sqrt(np.sum(Dc ** 2, axis=1) * np.sum(xi ** 2))
+    return np.where(den_k > 0, num_k / np.where(den_k > 0, den_k, 1.0), 0.0)
+
+
+def _kc_reference(phi: np.ndarray, c: np.ndarray, n_cut: int) -> np.ndarray:
+    """The original single-block :func:`_kc` (reference for the tests)."""
     N = phi.size
     # z_c(m) = sum_{j<=m} phi(j) exp(i j c), shape (len(c), N)
     z, S2 = _translation(np.ascontiguousarray(phi, dtype=float),

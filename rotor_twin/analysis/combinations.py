@@ -15,6 +15,7 @@ complexity is within ``ambiguity_margin`` of the simplest one; no label is guess
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Mapping, Sequence
 
@@ -132,6 +133,30 @@ def _kind(coefs: np.ndarray) -> str:
     return "combination"
 
 
+@functools.lru_cache(maxsize=32)
+def _grid(n_bases: int, max_complexity: float, half_integer: bool
+          ) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[tuple[float, ...], ...]]:
+    """Cached (coefficient grid, complexities, |grid|, rows as float tuples), read-only."""
+    coefs = _coefficient_grid(n_bases, max_complexity, half_integer)
+    cx = _complexity(coefs)
+    abs_coefs = np.abs(coefs)
+    for arr in (coefs, cx, abs_coefs):
+        arr.setflags(write=False)
+    return coefs, cx, abs_coefs, tuple(tuple(float(c) for c in row) for row in coefs)
+
+
+@functools.lru_cache(maxsize=4096)
+def _format_row(coefs: tuple[float, ...], names: tuple[str, ...]) -> str:
+    """:func:`_format` of one coefficient row, cached."""
+    return _format(np.asarray(coefs), names)
+
+
+@functools.lru_cache(maxsize=4096)
+def _kind_row(coefs: tuple[float, ...]) -> str:
+    """:func:`_kind` of one coefficient row, cached."""
+    return _kind(np.asarray(coefs))
+
+
 def label_combinations(peaks: SpectralPeaks | Sequence[float], bases: Mapping[str, float], *,
                        base_uncertainty: Mapping[str, float] | float = 0.0, max_order: int = 6,
                        half_integer: bool = False, tolerance_bins: float = 0.5,
@@ -160,6 +185,83 @@ def label_combinations(peaks: SpectralPeaks | Sequence[float], bases: Mapping[st
 
     Returns :class:`CombinationLabels`.
     """
+    f, a, u, df, onesided = _lines_of(peaks, resolution)
+    require(isinstance(bases, Mapping) and len(bases) >= 1,
+            "bases must be a mapping name -> frequency (Hz) with at least one entry")
+    names = [str(k) for k in bases]
+    fb = np.array([float(bases[k]) for k in bases])
+    require(np.all(np.isfinite(fb) & (fb > 0)), f"base frequencies {dict(bases)} must all be > 0 Hz")
+    if isinstance(base_uncertainty, Mapping):
+        sb = np.array([float(base_uncertainty.get(k, 0.0)) for k in bases])
+    else:
+        sb = np.full(fb.shape, float(base_uncertainty))
+    require(np.all(sb >= 0), "base_uncertainty must be >= 0")
+    require(int(max_order) == max_order and 1 <= max_order <= 20,
+            f"max_order={max_order} must be an integer in [1, 20]")
+    require(tolerance_bins >= 0, f"tolerance_bins={tolerance_bins} must be >= 0")
+    require(ambiguity_margin >= 0, f"ambiguity_margin={ambiguity_margin} must be >= 0")
+    require(len(names) <= 4 or not half_integer, "half_integer is supported for <= 4 bases")
+    require(len(names) <= 6, "at most 6 base frequencies")
+
+    coefs, cx, abs_coefs, coef_rows = _grid(len(names), max_order + ambiguity_margin,
+                                            half_integer)
+    pred = coefs @ fb
+    spread = abs_coefs @ sb
+    if onesided:
+        keep = pred > 0          # one representative of +-c
+        sel = np.nonzero(keep)[0]
+        coefs, pred, cx, spread = coefs[keep], pred[keep], cx[keep], spread[keep]
+    else:
+        sel = np.arange(coefs.shape[0])
+    key_names = tuple(names)
+    # all lines at once: the same element-wise operations as one line at a time
+    tol_all = np.sqrt(((tolerance_bins * df) ** 2 + u[:, None] ** 2) + spread[None, :] ** 2)
+    target = np.abs(f) if onesided else f
+    err_all = target[:, None] - pred[None, :]
+    hit_all = (np.abs(err_all) <= tol_all) & (cx <= max_order + ambiguity_margin + 1e-9)[None, :]
+    labels = []
+    for i, (fi, ai) in enumerate(zip(f, a)):
+        hit = np.nonzero(hit_all[i])[0]
+        if hit.size:
+            best = float(np.min(cx[hit]))
+        if hit.size == 0 or best > max_order + 1e-9:
+            labels.append(CombinationLabel(frequency=float(fi), amplitude=float(ai),
+                                           kind="unexplained", label=None, coefficients=None,
+                                           candidates=()))
+            continue
+        err, tol = err_all[i], tol_all[i]
+        near = hit[cx[hit] <= best + ambiguity_margin + 1e-9]
+        if near.size > 1:
+            near = near[np.lexsort((np.abs(err[near]), cx[near]))]
+        cands = tuple(CombinationCandidate(label=_format_row(coef_rows[sel[j]], key_names),
+                                           coefficients=coef_rows[sel[j]],
+                                           predicted_frequency=float(pred[j]),
+                                           error_hz=float(err[j]), tolerance_hz=float(tol[j]),
+                                           complexity=float(cx[j])) for j in near)
+        if len(cands) > 1:
+            labels.append(CombinationLabel(frequency=float(fi), amplitude=float(ai),
+                                           kind="ambiguous",
+                                           label=" | ".join(c.label for c in cands),
+                                           coefficients=None, candidates=cands))
+        else:
+            labels.append(CombinationLabel(frequency=float(fi), amplitude=float(ai),
+                                           kind=_kind_row(coef_rows[sel[near[0]]]),
+                                           label=cands[0].label,
+                                           coefficients=cands[0].coefficients, candidates=cands))
+    return CombinationLabels(labels=tuple(labels), bases=dict(zip(names, fb.tolist())),
+                             base_uncertainty=dict(zip(names, sb.tolist())),
+                             max_order=int(max_order), half_integer=bool(half_integer),
+                             tolerance_bins=float(tolerance_bins),
+                             ambiguity_margin=float(ambiguity_margin), resolution=df)
+
+
+
+def _label_combinations_reference(peaks: SpectralPeaks | Sequence[float], bases: Mapping[str, float], *,
+                       base_uncertainty: Mapping[str, float] | float = 0.0, max_order: int = 6,
+                       half_integer: bool = False, tolerance_bins: float = 0.5,
+                       ambiguity_margin: float = 1.0, resolution: float | None = None
+                       ) -> CombinationLabels:
+    """The original per-line :func:`label_combinations` (reference for the tests)."""
     f, a, u, df, onesided = _lines_of(peaks, resolution)
     require(isinstance(bases, Mapping) and len(bases) >= 1,
             "bases must be a mapping name -> frequency (Hz) with at least one entry")

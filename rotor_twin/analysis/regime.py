@@ -27,6 +27,7 @@ stationary record); with no usable evidence the answer is ``insufficient_data``.
 from __future__ import annotations
 
 import enum
+import functools
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -92,6 +93,12 @@ class LineStructure(ResultMixin):
     n_lines: int
 
 
+@functools.lru_cache(maxsize=64)
+def _chi2_median(dof: float) -> float:
+    """stats.chi2.median(dof), cached (the same dof at every update of a pipeline)."""
+    return stats.chi2.median(dof)
+
+
 def line_structure(spectrum: AmplitudeSpectrum, peaks: SpectralPeaks | None = None, *,
                    forcing_frequency: float | None = None, max_period: int = 16,
                    tolerance_bins: float = 0.2, explained_fraction: float = 0.98,
@@ -143,7 +150,7 @@ def line_structure(spectrum: AmplitudeSpectrum, peaks: SpectralPeaks | None = No
     lp = 0.5 * a ** 2
     line_power = float(lp.sum())
     dof = 2.0 * spectrum.n_segments
-    white = float(np.median(pb[off])) * dof / stats.chi2.median(dof) if off.any() else 0.0
+    white = float(np.median(pb[off])) * dof / _chi2_median(dof) if off.any() else 0.0
     continuum = max(float(pb[off].sum()) - white * int(off.sum()), 0.0) if off.any() else 0.0
     line_fraction = min(line_power / total, 1.0) if total > 0 else 0.0
     continuum_fraction = continuum / total if total > 0 else 0.0

@@ -418,7 +418,7 @@ def _chi2_mean_over_median(dof: float) -> float:
 @functools.lru_cache(maxsize=256)
 def _chi2_isf(q: float, dof: float) -> float:
     """stats.chi2.isf(q, dof), cached (find_peaks asks for the same one at every update)."""
-    return float(stats.chi2.isf(q, dof))
+    return stats.chi2.isf(q, dof)
 
 
 def _floor_size(n: int, floor_bins: int | None) -> int:

@@ -105,9 +105,13 @@ class RingBuffer:
         if ta.size > self.capacity:
             ta, xa = ta[-self.capacity:], xa[-self.capacity:]
         m = ta.size
-        idx = (self._head + np.arange(m)) % self.capacity
-        self._t[idx] = ta
-        self._x[idx] = xa
+        # rows head .. head+m-1 (mod capacity): at most two contiguous slices
+        first = min(m, self.capacity - self._head)
+        self._t[self._head:self._head + first] = ta[:first]
+        self._x[self._head:self._head + first] = xa[:first]
+        if first < m:
+            self._t[:m - first] = ta[first:]
+            self._x[:m - first] = xa[first:]
         self._head = int((self._head + m) % self.capacity)
         self._size = min(self._size + m, self.capacity)
 
@@ -115,6 +119,19 @@ class RingBuffer:
         """The newest ``n`` samples (all if None), oldest first, as a copy."""
         n = self._size if n is None else int(n)
         require(n >= 0, f"n={n} must be >= 0")
+        n = min(n, self._size)
+        start = (self._head - n) % self.capacity
+        if start + n <= self.capacity:       # one contiguous run
+            t = self._t[start:start + n].copy()
+            x = self._x[start:start + n].copy()
+        else:                                # wrapped: tail of the storage, then its head
+            t = np.concatenate((self._t[start:], self._t[:start + n - self.capacity]))
+            x = np.concatenate((self._x[start:], self._x[:start + n - self.capacity]))
+        return WindowData(t=t, data=x, channels=self.channels)
+
+    def _last_reference(self, n: int | None = None) -> WindowData:
+        """The original fancy-indexed :meth:`last` (the tests' reference)."""
+        n = self._size if n is None else int(n)
         n = min(n, self._size)
         idx = (self._head - n + np.arange(n)) % self.capacity
         return WindowData(t=self._t[idx].copy(), data=self._x[idx].copy(), channels=self.channels)
