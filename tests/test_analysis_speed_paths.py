@@ -313,3 +313,46 @@ def test_line_structure_with_cached_quantiles(kind, monkeypatch):
         "rotor_twin.analysis.combinations", fromlist=["x"])._label_combinations_reference)
     ref = [line_structure(spec, peaks, forcing_frequency=ff) for ff in (None, 37.3)]
     assert repr(new) == repr(ref)
+
+
+@pytest.mark.parametrize("window", ["hann", "flattop", ("kaiser", 8.0)])
+def test_cached_kernel_slope(window):
+    key = S._window_key(window)
+    grid, _, log_ratio = S._kernel_table(key)
+    np.testing.assert_array_equal(S._kernel_slope(key), np.gradient(log_ratio, grid))
+    assert not S._kernel_slope(key).flags.writeable
+
+
+def test_finite_and_increasing_checks_match_numpy():
+    rng = np.random.default_rng(8)
+    t = np.cumsum(rng.uniform(0.1, 1.0, 500))
+    x = rng.standard_normal((500, 3))
+    cases = []
+    for bad in (None, "nan_x", "inf_x", "nan_t", "tie", "back", "neg_inf_t"):
+        tt, xx = t.copy(), x.copy()
+        if bad == "nan_x":
+            xx[123, 2] = np.nan
+        elif bad == "inf_x":
+            xx[499, 0] = np.inf
+        elif bad == "nan_t":
+            tt[7] = np.nan
+        elif bad == "tie":
+            tt[200] = tt[199]
+        elif bad == "back":
+            tt[300] = tt[299] - 1e-9
+        elif bad == "neg_inf_t":
+            tt[0] = -np.inf
+        cases.append((tt, xx))
+        cases.append((tt, xx[:, 1:3]))           # strided view
+    for tt, xx in cases:
+        ref = (bool(np.all(np.isfinite(xx)) and np.all(np.isfinite(tt))),
+               bool(np.all(np.diff(tt) > 0)))
+        got = P._finite_and_increasing(tt, xx)
+        assert got[0] == ref[0]
+        if ref[0]:
+            assert got[1] == ref[1]
+        assert P._strictly_increasing(tt) == bool(np.all(np.diff(tt) > 0))
+    with pytest.raises(Exception, match="NaN or inf"):
+        stroboscopic_section(cases[2][0], cases[2][1], excitation_period=1.0)
+    with pytest.raises(Exception, match="strictly increasing"):
+        stroboscopic_section(cases[8][0], cases[8][1], excitation_period=1.0)

@@ -82,9 +82,47 @@ def _as_states(t, states) -> tuple[np.ndarray, np.ndarray]:
     require(t.ndim == 1 and x.ndim == 2 and x.shape[0] == t.size,
             f"states must be (n,) or (n, d) with n = len(t) = {t.size}, got {x.shape}")
     require(t.size >= 4, "need at least 4 samples")
-    require(np.all(np.isfinite(x)) and np.all(np.isfinite(t)), "t/states contain NaN or inf")
-    require(np.all(np.diff(t) > 0), "t must be strictly increasing")
+    finite, increasing = _finite_and_increasing(t, x)
+    require(finite, "t/states contain NaN or inf")
+    require(increasing, "t must be strictly increasing")
     return t, x
+
+
+def _finite_and_increasing(t: np.ndarray, x: np.ndarray) -> tuple[bool, bool]:
+    """(all of t and x finite, t strictly increasing) in one compiled pass.
+
+    Same answers as ``np.all(np.isfinite(x)) and np.all(np.isfinite(t))`` and
+    ``np.all(np.diff(t) > 0)`` without their (n, d) temporaries.
+    """
+    if x.dtype != np.float64 or t.dtype != np.float64:
+        return (bool(np.all(np.isfinite(x)) and np.all(np.isfinite(t))),
+                bool(np.all(np.diff(t) > 0)))
+    return _finite_and_increasing_kernel(t, x)
+
+
+@njit(cache=True)
+def _finite_and_increasing_kernel(t, x):  # pragma: no cover
+    n, d = x.shape
+    for i in range(n):
+        for j in range(d):
+            if not math.isfinite(x[i, j]):
+                return False, False
+    for i in range(t.size):
+        if not math.isfinite(t[i]):
+            return False, False
+    for i in range(t.size - 1):
+        if not (t[i + 1] - t[i] > 0):
+            return True, False
+    return True, True
+
+
+@njit(cache=True)
+def _strictly_increasing(a):  # pragma: no cover
+    """np.all(np.diff(a) > 0) for a 1-D float array, without the temporary."""
+    for i in range(a.size - 1):
+        if not (a[i + 1] - a[i] > 0):
+            return False
+    return True
 
 
 def _reference_scale(x: np.ndarray) -> float:
@@ -112,6 +150,22 @@ def _column_variance_sum(x):  # pragma: no cover
     strided (n x d) temporaries.
     """
     n, d = x.shape
+    if d == 2:                    # the two sequential column sums interleaved (x, y probes)
+        s0 = 0.0
+        s1 = 0.0
+        for i in range(n):
+            s0 += x[i, 0]
+            s1 += x[i, 1]
+        m0 = s0 / n
+        m1 = s1 / n
+        q0 = 0.0
+        q1 = 0.0
+        for i in range(n):
+            e0 = x[i, 0] - m0
+            e1 = x[i, 1] - m1
+            q0 += e0 * e0
+            q1 += e1 * e1
+        return q0 / n + q1 / n
     tot = 0.0
     for j in range(d):
         s = 0.0
@@ -178,7 +232,8 @@ def stroboscopic_section(t: Sequence[float] | np.ndarray, states: Sequence | np.
         th, ph = -th, -phase
     else:
         ph = phase
-    require(np.all(np.diff(th) > 0), "angle must be unwrapped and strictly monotonic "
+    require(_strictly_increasing(np.ascontiguousarray(th, dtype=float)),
+            "angle must be unwrapped and strictly monotonic "
             "(np.unwrap it; a stopped shaft has no stroboscopic section)")
     k0 = int(np.ceil((th[0] - ph) / per))
     k1 = int(np.floor((th[-1] - ph) / per))
@@ -307,24 +362,22 @@ def _group_spreads_kernel(p, n_max):  # pragma: no cover
     centres = np.empty((n_max, d))
     dist = np.empty(m)
     for n in range(1, n_max + 1):
-        for c in range(n):
+        for c in range(n):          # class c = rows c, c + n, c + 2n, ... in index order
             for j in range(d):
                 centres[c, j] = 0.0
-        for k in range(m):
-            c = k % n
+            cnt = 0
+            for k in range(c, m, n):
+                cnt += 1
+                for j in range(d):
+                    centres[c, j] += p[k, j]
             for j in range(d):
-                centres[c, j] += p[k, j]
-        for c in range(n):
-            cnt = float((m - c + n - 1) // n)
-            for j in range(d):
-                centres[c, j] /= cnt
-        for k in range(m):
-            c = k % n
-            sq = 0.0
-            for j in range(d):
-                dev = p[k, j] - centres[c, j]
-                sq += dev * dev
-            dist[k] = math.sqrt(sq)
+                centres[c, j] /= float(cnt)
+            for k in range(c, m, n):
+                sq = 0.0
+                for j in range(d):
+                    dev = p[k, j] - centres[c, j]
+                    sq += dev * dev
+                dist[k] = math.sqrt(sq)
         out[n - 1] = np.median(dist)
     return out
 

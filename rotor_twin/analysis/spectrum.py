@@ -116,6 +116,15 @@ def _kernel_table(window_key) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 @functools.lru_cache(maxsize=32)
+def _kernel_slope(window_key) -> np.ndarray:
+    """d(log ratio)/dd on the kernel grid (np.gradient of the cached table), read-only."""
+    grid, _, log_ratio = _kernel_table(window_key)
+    g = np.gradient(log_ratio, grid)
+    g.setflags(write=False)
+    return g
+
+
+@functools.lru_cache(maxsize=32)
 def _kernel_envelope(window_key) -> tuple[np.ndarray, np.ndarray, float]:
     """Leakage envelope E(d) = max_{d' >= d} K(d') on d in [0, 255] bins, and the main-lobe
     half-width (first null of K) in bins."""
@@ -465,7 +474,7 @@ def _interp_offsets(a: np.ndarray, b: np.ndarray, c: np.ndarray, window_key
     tiny = 1e-300
     lr = np.log(np.maximum(c, tiny)) - np.log(np.maximum(a, tiny))
     d = np.interp(lr, log_ratio, grid)
-    slope = np.interp(d, grid, np.gradient(log_ratio, grid))
+    slope = np.interp(d, grid, _kernel_slope(window_key))
     kd = np.interp(d, grid, k0)
     return d, kd, slope
 
