@@ -35,15 +35,37 @@ def _sampled_flow(n=6000, dt=0.01):
     return systems.lorenz_rk4(n, dt=dt)[:, 0]
 
 
-def test_neighbours_of_a_chaotic_flow_and_a_random_cloud():
+def _tier_calls(monkeypatch):
+    """Record the sizes of the point sets handed from the compiled search to the tree tiers."""
+    calls = []
+    tree_tiers = E._theiler_tree_nearest
+
+    def counting(pts, theiler, q, tree, min_distance):
+        calls.append((pts.shape[0], q.size))
+        return tree_tiers(pts, theiler, q, tree, min_distance)
+    monkeypatch.setattr(E, "_theiler_tree_nearest", counting)
+    return calls
+
+
+def test_neighbours_of_a_chaotic_flow_and_a_random_cloud(monkeypatch):
+    calls = _tier_calls(monkeypatch)
     x = _sampled_flow()
-    for m, tau in ((1, 10), (3, 10), (5, 4)):
+    for m, tau in ((1, 10), (3, 10), (5, 4), (7, 3)):
         Y = np.ascontiguousarray(E.delay_embed(x, m, tau))
         _assert_same_neighbours(Y, 20)
         _assert_same_neighbours(Y, 20, min_distance=1e-10)
-    P = np.random.default_rng(3).normal(size=(800, 8))
-    _assert_same_neighbours(P, 0)
-    _assert_same_neighbours(P, 15, query=np.array([0, 5, 799, 400, 5]))
+        _assert_same_neighbours(Y, 20, min_distance=-1.0)
+        _assert_same_neighbours(Y, 20, query=np.arange(0, Y.shape[0], 7))
+    assert not calls  # the compiled search settled every point of the flow
+    rng = np.random.default_rng(3)
+    for m in (2, 4, 6, 7, 8, 10):
+        P = rng.normal(size=(1500, m))
+        _assert_same_neighbours(P, 0)
+        _assert_same_neighbours(P, 15, query=np.array([0, 5, 1499, 400, 5]))
+        _assert_same_neighbours(P[:, :1] * np.ones((1, m)), 2)  # a line: depth, degenerate cuts
+    # in high dimensions the compiled search runs out of its budget and hands points over,
+    # and above 7 dimensions it is not used
+    assert any(0 < n < M for M, n in calls) and (1500, 1500) in calls
 
 
 def test_neighbours_with_exact_ties_and_repeats_take_the_reference_path(monkeypatch):

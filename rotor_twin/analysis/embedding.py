@@ -11,9 +11,10 @@ generic scalar observable reconstruct the attractor (up to a smooth change of co
 * the dimension ``m``: the smallest ``m`` at which the fraction of false nearest neighbours
   (FNN) drops below a threshold (Kennel, Brown & Abarbanel 1992, Phys. Rev. A 45, 3403).
 
-Everything here is vectorised over time (numpy / ``scipy.spatial.cKDTree``); loops run only over
-lags or candidate dimensions. Nothing is chosen silently: every automatic choice is returned in
-the result together with the curve it was read from.
+Everything here is vectorised over time (numpy / ``scipy.spatial.cKDTree``) or compiled (the
+Theiler-window neighbour search); Python loops run only over lags or candidate dimensions.
+Nothing is chosen silently: every automatic choice is returned in the result together with the
+curve it was read from.
 """
 from __future__ import annotations
 
@@ -21,6 +22,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 from scipy import fft as sfft
 from scipy.spatial import cKDTree
 
@@ -236,6 +238,13 @@ def choose_delay(x, max_lag: int | None = None, n_bins: int | None = None,
 # ------------------------------------------------------------------------------------------
 # neighbours
 # ------------------------------------------------------------------------------------------
+#: points per leaf of the compiled k-d tree (measured optimum 12-24 for 1-6 dimensions)
+_KD_LEAFSIZE = 16
+#: the compiled search handles up to this dimension: there its squared distance (a sum over
+#: the coordinates in order) is bit-identical to scipy's (4-way unrolled) one
+_KD_MAX_DIM = 7
+
+
 def theiler_nearest_neighbors(points: np.ndarray, theiler: int,
                               query: np.ndarray | None = None,
                               tree: cKDTree | None = None,
@@ -246,33 +255,262 @@ def theiler_nearest_neighbors(points: np.ndarray, theiler: int,
     integer array of the points whose neighbour is wanted. Candidates at a distance
     ``<= min_distance`` (exact repeats of the state, when ``min_distance`` > 0) are skipped as
     well. Returns ``(j, distance)``; ``j = -1`` and ``distance = inf`` where no admissible
-    neighbour exists.
+    neighbour exists. ``tree`` (a ``cKDTree`` of ``points``) is used for the points the compiled
+    search leaves over.
 
-    Implementation: one k-d tree query with k = 3 (the point itself, and one or two
-    candidates: for a sampled flow embedded at a delay of a few samples per period the nearest
-    point outside the Theiler window is almost always among them). A point is settled by it
-    when its first admissible candidate is not the last one returned and is strictly closer
-    than the next: then it is the unique nearest admissible point, so every exact k-nearest
-    search returns it. All other points (no admissible candidate among the three, or a tie in
-    distance) go to :func:`_theiler_nearest_neighbors_reference`: k-nearest queries with
-    k = 8, 32, 128, ... on the same tree, so that the result, ties included, is exactly that of
-    the k = 8, 32, ... search alone (the previous implementation, kept for the tests), at about
-    half its cost.
+    Implementation, three tiers with one result (that of the k-nearest search of tier 3 alone):
+
+    1. A compiled k-d tree search (m <= 7) for the nearest admissible point, with the Theiler
+       window and ``min_distance`` tested inside the search and, for consecutive query
+       points, the successor ``j + 1`` of the previous neighbour as the first bound (along a
+       sampled trajectory it is usually close). It settles a point when the nearest admissible
+       distance is attained by one point only and, for ``min_distance`` = 0, no exact repeat
+       outside the window was met (tier 3 caps its k at 2 theiler + 2 then; with repeats it
+       may stop short); the distances are computed in scipy's order, bit for bit. It stops
+       after ~50 distance evaluations per point on average (high dimensions, noise).
+    2. The rest: one ``cKDTree`` query with k = 3, settling a point whose first admissible
+       candidate is not the last one returned and is strictly closer than the next (then it
+       is the unique nearest admissible point, which every exact k-nearest search returns).
+    3. The rest (ties, repeats): :func:`_theiler_nearest_neighbors_reference`, the previous
+       implementation, k-nearest queries with k = 8, 32, 128, ....
     """
     pts = np.asarray(points, dtype=float)
     if pts.ndim != 2:
         raise AnalysisInputError(f"points must have shape (M, m), got {pts.shape}")
     theiler = _check_int(theiler, "theiler", 0)
+    M, m = pts.shape
+    q = np.arange(M) if query is None else np.asarray(query, dtype=np.int64)
+    nn = np.full(q.size, -1, dtype=np.int64)
+    dist = np.full(q.size, np.inf)
+    rest = np.arange(q.size)
+    md = float(min_distance)
+    if (q.size and M >= 2 and 1 <= m <= _KD_MAX_DIM and math.isfinite(md)
+            and int(q.min()) >= 0 and int(q.max()) < M and np.all(np.isfinite(pts))):
+        P = np.ascontiguousarray(pts)
+        kd = _kd_build(P, _KD_LEAFSIZE)
+        nn, dist, settled = _kd_theiler_nearest(P, *kd, q, theiler, md, 50 * q.size + 10_000)
+        rest = np.flatnonzero(~settled)
+    if rest.size:
+        nn[rest], dist[rest] = _theiler_tree_nearest(pts, theiler, q[rest], tree, md)
+    return nn, dist
+
+
+@njit(cache=True)
+def _kd_build(P, leafsize):  # pragma: no cover
+    """k-d tree of the rows of P: split at the middle of the widest side (median if degenerate).
+
+    Returns ``perm`` (leaf order of the points), ``Pp = P[perm]``, per node the range
+    ``start:end`` into ``perm``, the split dimension (-1: leaf) and value, the children, and the
+    depth of the tree. Left points are <= the split value, right points >= it.
+    """
+    M, m = P.shape
+    perm = np.arange(M)
+    cap = 2 * M + 1
+    start = np.empty(cap, np.int64)
+    end = np.empty(cap, np.int64)
+    dim = np.full(cap, -1, np.int64)
+    split = np.zeros(cap)
+    left = np.full(cap, -1, np.int64)
+    right = np.full(cap, -1, np.int64)
+    depth = np.zeros(cap, np.int64)
+    stack = np.empty(cap, np.int64)
+    n_nodes = 1
+    start[0] = 0
+    end[0] = M
+    stack[0] = 0
+    sp = 1
+    max_depth = 0
+    while sp > 0:
+        sp -= 1
+        nd = stack[sp]
+        s0 = start[nd]
+        e0 = end[nd]
+        if e0 - s0 <= leafsize:
+            continue
+        best_d = 0
+        best_w = -1.0
+        lo_d = 0.0
+        hi_d = 0.0
+        for c in range(m):
+            lo = np.inf
+            hi = -np.inf
+            for t in range(s0, e0):
+                v = P[perm[t], c]
+                if v < lo:
+                    lo = v
+                if v > hi:
+                    hi = v
+            if hi - lo > best_w:
+                best_w = hi - lo
+                best_d = c
+                lo_d = lo
+                hi_d = hi
+        if not (best_w > 0.0):
+            continue  # all points equal: one leaf
+        sv = lo_d + 0.5 * (hi_d - lo_d)
+        a = s0
+        b = e0 - 1
+        while a <= b:  # partition: keys < sv to the left
+            if P[perm[a], best_d] < sv:
+                a += 1
+            else:
+                tmp = perm[a]
+                perm[a] = perm[b]
+                perm[b] = tmp
+                b -= 1
+        mid = a
+        if mid == s0 or mid == e0:  # the middle rounded onto an end: split at the median
+            keys = np.empty(e0 - s0)
+            for t in range(s0, e0):
+                keys[t - s0] = P[perm[t], best_d]
+            o = np.argsort(keys)
+            seg = perm[s0:e0].copy()
+            for t in range(e0 - s0):
+                perm[s0 + t] = seg[o[t]]
+            mid = (s0 + e0) // 2
+            sv = keys[o[mid - s0]]
+        dim[nd] = best_d
+        split[nd] = sv
+        lc = n_nodes
+        rc = n_nodes + 1
+        n_nodes += 2
+        start[lc] = s0
+        end[lc] = mid
+        start[rc] = mid
+        end[rc] = e0
+        left[nd] = lc
+        right[nd] = rc
+        depth[lc] = depth[nd] + 1
+        depth[rc] = depth[nd] + 1
+        max_depth = max(max_depth, depth[nd] + 1)
+        stack[sp] = lc
+        stack[sp + 1] = rc
+        sp += 2
+    Pp = np.empty((M, m))
+    for t in range(M):
+        for c in range(m):
+            Pp[t, c] = P[perm[t], c]
+    return perm, Pp, start, end, dim, split, left, right, max_depth
+
+
+@njit(cache=True)
+def _kd_theiler_nearest(P, perm, Pp, start, end, dim, split, left, right, max_depth, q,
+                        theiler, min_distance, budget):  # pragma: no cover
+    """Nearest admissible neighbour of the points ``q`` (see tier 1 of the caller).
+
+    Returns ``(j, distance, settled)``; unsettled points (a tie at the nearest distance, an
+    exact repeat met with ``min_distance`` = 0, no admissible point, or the ``budget`` of
+    distance evaluations spent) are left to the caller. Subtrees are pruned only when the
+    squared gap to their splitting plane exceeds the best squared distance strictly, so every
+    point at the best distance is seen; partial sums of squares only grow, so a distance is
+    abandoned as soon as it exceeds the best.
+    """
+    M, m = P.shape
+    n = q.size
+    nn = np.full(n, -1, np.int64)
+    best = np.full(n, np.inf)
+    settled = np.zeros(n, np.bool_)
+    st_node = np.empty(max_depth + 2, np.int64)
+    st_gap = np.empty(max_depth + 2)
+    x = np.empty(m)
+    visited = 0
+    prev = -1
+    for r in range(n):
+        if visited > budget:
+            break
+        i = q[r]
+        for c in range(m):
+            x[c] = P[i, c]
+        bs = np.inf
+        bj = -1
+        tie = False
+        repeat = False
+        if prev >= 0 and r > 0 and q[r - 1] == i - 1 and prev + 1 < M \
+                and abs(prev + 1 - i) > theiler:
+            j = prev + 1
+            s = 0.0
+            for c in range(m):
+                d = x[c] - P[j, c]
+                s += d * d
+            if min_distance > 0.0:
+                if math.sqrt(s) > min_distance:
+                    bs = s
+                    bj = j
+            elif s > 0.0 or min_distance < 0.0:
+                bs = s
+                bj = j
+        sp = 1
+        st_node[0] = 0
+        st_gap[0] = 0.0
+        while sp > 0:
+            sp -= 1
+            nd = st_node[sp]
+            g = st_gap[sp]
+            if g > bs:
+                continue
+            dd = dim[nd]
+            if dd < 0:  # leaf
+                for t in range(start[nd], end[nd]):
+                    j = perm[t]
+                    if abs(j - i) <= theiler:
+                        continue
+                    visited += 1
+                    s = 0.0
+                    for c in range(m):
+                        d = x[c] - Pp[t, c]
+                        s += d * d
+                        if s > bs:
+                            break
+                    if s > bs:
+                        continue
+                    if min_distance > 0.0:
+                        if not (math.sqrt(s) > min_distance):
+                            continue
+                    elif s == 0.0 and min_distance == 0.0:
+                        repeat = True
+                        continue
+                    if s < bs:
+                        bs = s
+                        bj = j
+                        tie = False
+                    elif j != bj:
+                        tie = True
+                continue
+            sv = split[nd]
+            if x[dd] < sv:
+                near = left[nd]
+                far = right[nd]
+                gg = sv - x[dd]
+            else:
+                near = right[nd]
+                far = left[nd]
+                gg = x[dd] - sv
+            gg = max(gg * gg, g)
+            st_node[sp] = far
+            st_gap[sp] = gg
+            st_node[sp + 1] = near
+            st_gap[sp + 1] = g
+            sp += 2
+        prev = bj
+        if bj >= 0 and not tie and not repeat:
+            nn[r] = bj
+            best[r] = math.sqrt(bs)
+            settled[r] = True
+    return nn, best, settled
+
+
+def _theiler_tree_nearest(pts: np.ndarray, theiler: int, q: np.ndarray, tree: cKDTree | None,
+                          min_distance: float) -> tuple[np.ndarray, np.ndarray]:
+    """Tiers 2 and 3 of :func:`theiler_nearest_neighbors` (k = 3 query, then the reference)."""
     M = pts.shape[0]
     if tree is None:
         tree = cKDTree(pts)
-    q = np.arange(M) if query is None else np.asarray(query, dtype=np.int64)
     nn = np.full(q.size, -1, dtype=np.int64)
     dist = np.full(q.size, np.inf)
     k = min(3, M)
     if q.size == 0 or k < 2:
         return _theiler_nearest_neighbors_reference(pts, theiler, q, tree, min_distance)
-    d, j = tree.query(pts if query is None else pts[q], k=k)
+    d, j = tree.query(pts[q], k=k)
     ok = (np.abs(j - q[:, None]) > theiler) & (d > min_distance) & (j < M)
     first = ok.argmax(axis=1)
     rows = np.arange(q.size)
@@ -294,8 +532,8 @@ def _theiler_nearest_neighbors_reference(pts: np.ndarray, theiler: int, q: np.nd
 
     Repeated only for the points whose k candidates were all inadmissible (without
     ``min_distance``, k = 2 theiler + 2 always suffices), in chunks that bound the memory.
-    This was :func:`theiler_nearest_neighbors` itself; it now serves the points the k = 3
-    query does not settle, and the tests as the reference.
+    This was :func:`theiler_nearest_neighbors` itself; it now serves the points the faster
+    tiers do not settle, and the tests as the reference.
     """
     M = pts.shape[0]
     if tree is None:
