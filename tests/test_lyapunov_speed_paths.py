@@ -99,6 +99,15 @@ def test_neighbours_of_tiny_inputs():
         for th in (0, 1, 5):
             _assert_same_neighbours(P, th)
     _assert_same_neighbours(np.zeros((5, 2)), 0, query=np.array([], dtype=np.int64))
+    # k-d tree corner cases: the middle of a box side rounds onto its end (two adjacent
+    # floats), a deep unbalanced tree (exponentially spaced points), repeats of one point
+    rng = np.random.default_rng(6)
+    two = rng.permutation(np.repeat([1.0, np.nextafter(1.0, 2.0)], 40))[:, None]
+    _assert_same_neighbours(np.hstack([two, rng.normal(size=(80, 1))]), 1)
+    _assert_same_neighbours(two, 1, min_distance=-1.0)
+    _assert_same_neighbours(2.0 ** -np.arange(300.0)[:, None], 2)
+    _assert_same_neighbours(np.ones((60, 3)), 4)
+    _assert_same_neighbours(np.ones((60, 3)), 4, min_distance=-1.0)
 
 
 def _pairs(Y, n_pairs, K, rng):

@@ -297,11 +297,12 @@ def theiler_nearest_neighbors(points: np.ndarray, theiler: int,
 
 @njit(cache=True)
 def _kd_build(P, leafsize):  # pragma: no cover
-    """k-d tree of the rows of P: split at the middle of the widest side (median if degenerate).
+    """k-d tree of the rows of P: split at the middle of the widest side of each node's box.
 
     Returns ``perm`` (leaf order of the points), ``Pp = P[perm]``, per node the range
     ``start:end`` into ``perm``, the split dimension (-1: leaf) and value, the children, and the
-    depth of the tree. Left points are <= the split value, right points >= it.
+    depth of the tree. Left points are < the split value, right points >= it (if the middle
+    rounds onto the smallest key, the cut goes below the largest key instead).
     """
     M, m = P.shape
     perm = np.arange(M)
@@ -348,27 +349,10 @@ def _kd_build(P, leafsize):  # pragma: no cover
         if not (best_w > 0.0):
             continue  # all points equal: one leaf
         sv = lo_d + 0.5 * (hi_d - lo_d)
-        a = s0
-        b = e0 - 1
-        while a <= b:  # partition: keys < sv to the left
-            if P[perm[a], best_d] < sv:
-                a += 1
-            else:
-                tmp = perm[a]
-                perm[a] = perm[b]
-                perm[b] = tmp
-                b -= 1
-        mid = a
-        if mid == s0 or mid == e0:  # the middle rounded onto an end: split at the median
-            keys = np.empty(e0 - s0)
-            for t in range(s0, e0):
-                keys[t - s0] = P[perm[t], best_d]
-            o = np.argsort(keys)
-            seg = perm[s0:e0].copy()
-            for t in range(e0 - s0):
-                perm[s0 + t] = seg[o[t]]
-            mid = (s0 + e0) // 2
-            sv = keys[o[mid - s0]]
+        mid = _kd_partition(P, perm, s0, e0, best_d, sv)
+        if mid == s0 or mid == e0:  # the middle rounded onto an end: cut below the largest key
+            sv = hi_d
+            mid = _kd_partition(P, perm, s0, e0, best_d, sv)
         dim[nd] = best_d
         split[nd] = sv
         lc = n_nodes
@@ -391,6 +375,22 @@ def _kd_build(P, leafsize):  # pragma: no cover
         for c in range(m):
             Pp[t, c] = P[perm[t], c]
     return perm, Pp, start, end, dim, split, left, right, max_depth
+
+
+@njit(cache=True)
+def _kd_partition(P, perm, s0, e0, c, sv):  # pragma: no cover
+    """Reorder ``perm[s0:e0]`` so that points with ``P[:, c] < sv`` come first; their count."""
+    a = s0
+    b = e0 - 1
+    while a <= b:
+        if P[perm[a], c] < sv:
+            a += 1
+        else:
+            tmp = perm[a]
+            perm[a] = perm[b]
+            perm[b] = tmp
+            b -= 1
+    return a
 
 
 @njit(cache=True)
