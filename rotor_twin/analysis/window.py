@@ -8,15 +8,29 @@ gives the same windows.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
+from numba import njit
 
 from ._results import ResultMixin
 from .errors import AnalysisInputError, require
 
 __all__ = ["RingBuffer", "WindowData"]
+
+
+@njit(cache=True)
+def _finite_and_increasing(t):  # pragma: no cover
+    """(np.all(np.isfinite(t)), np.all(np.diff(t) > 0)) of a 1-D float array in one pass."""
+    for i in range(t.size):
+        if not math.isfinite(t[i]):
+            return False, False
+    for i in range(t.size - 1):
+        if not (t[i + 1] - t[i] > 0):
+            return True, False
+    return True, True
 
 
 @dataclass(frozen=True)
@@ -92,12 +106,14 @@ class RingBuffer:
         xa = np.asarray(block, dtype=float)
         if xa.ndim == 1:
             xa = xa[:, None] if self.n_channels == 1 else xa[None, :]
-        require(ta.ndim == 1 and xa.ndim == 2 and xa.shape == (ta.size, self.n_channels),
-                f"block must be ({ta.size}, {self.n_channels}) for {ta.size} times, got {xa.shape}")
+        if not (ta.ndim == 1 and xa.ndim == 2 and xa.shape == (ta.size, self.n_channels)):
+            raise AnalysisInputError(f"block must be ({ta.size}, {self.n_channels}) for "
+                                     f"{ta.size} times, got {xa.shape}")
         if ta.size == 0:
             return
-        require(np.all(np.isfinite(ta)), "t contains NaN or inf")
-        require(np.all(np.diff(ta) > 0), "t must be strictly increasing within a block")
+        finite, increasing = _finite_and_increasing(ta)
+        require(finite, "t contains NaN or inf")
+        require(increasing, "t must be strictly increasing within a block")
         last = self.last_time
         if last is not None and ta[0] <= last:
             raise AnalysisInputError(f"block starts at t={ta[0]} <= newest sample t={last}; "
