@@ -309,6 +309,8 @@ def test_line_structure_with_cached_quantiles(kind, monkeypatch):
     peaks = find_peaks(spec)
     new = [line_structure(spec, peaks, forcing_frequency=ff) for ff in (None, 37.3)]
     monkeypatch.setattr(RG, "_chi2_median", lambda dof: stats.chi2.median(dof))
+    monkeypatch.setattr(RG, "_explained_all", lambda f, f0s, *rest: [
+        RG._explained(f, f0, *rest) for f0 in f0s])
     monkeypatch.setattr(RG, "label_combinations", __import__(
         "rotor_twin.analysis.combinations", fromlist=["x"])._label_combinations_reference)
     ref = [line_structure(spec, peaks, forcing_frequency=ff) for ff in (None, 37.3)]
@@ -356,3 +358,36 @@ def test_finite_and_increasing_checks_match_numpy():
         stroboscopic_section(cases[2][0], cases[2][1], excitation_period=1.0)
     with pytest.raises(Exception, match="strictly increasing"):
         stroboscopic_section(cases[8][0], cases[8][1], excitation_period=1.0)
+
+
+def test_explained_all_matches_per_candidate():
+    from rotor_twin.analysis import regime as RG
+    rng = np.random.default_rng(12)
+    f0 = 37.3
+    f = np.concatenate([f0 * np.arange(1, 9) + rng.normal(0, 0.01, 8), rng.uniform(5, 400, 6)])
+    tol = np.full(f.size, 0.05)
+    snr = rng.uniform(10, 60, f.size)
+    lp = rng.uniform(0, 1, f.size)
+    f0s = np.array([f0 / n for n in range(1, 17)] + [f[9]])
+    got = RG._explained_all(f, f0s, tol, snr, lp, float(lp.sum()))
+    assert got == [RG._explained(f, x, tol, snr, lp, float(lp.sum())) for x in f0s]
+    assert RG._explained_all(f, np.array([]), tol, snr, lp, 1.0) == []
+    assert 0.0 < got[0][0] < 1.0 and len({e for e, _ in got}) > 2 and np.isfinite(got[0][1])
+
+
+def test_ring_buffer_append_checks():
+    from rotor_twin.analysis import AnalysisInputError, RingBuffer
+    from rotor_twin.analysis.window import _finite_and_increasing
+    buf = RingBuffer(10, channels=2)
+    for t in ([0.0, np.nan], [0.0, np.inf], [-np.inf, 1.0]):
+        with pytest.raises(AnalysisInputError, match="NaN or inf"):
+            buf.append(t, np.zeros((2, 2)))
+    for t in ([1.0, 1.0], [1.0, 0.5]):
+        with pytest.raises(AnalysisInputError, match="strictly increasing"):
+            buf.append(t, np.zeros((2, 2)))
+    with pytest.raises(AnalysisInputError, match="block must be"):
+        buf.append([1.0, 2.0], np.zeros((3, 2)))
+    assert len(buf) == 0
+    rng = np.random.default_rng(3)
+    for t in (np.cumsum(rng.uniform(0, 1, 50)), np.array([1.0]), np.array([2.0, 2.0 + 1e-300])):
+        assert _finite_and_increasing(t) == (True, bool(np.all(np.diff(t) > 0)))

@@ -93,6 +93,30 @@ class LineStructure(ResultMixin):
     n_lines: int
 
 
+def _explained(f: np.ndarray, f0: float, tol: np.ndarray, snr: np.ndarray, lp: np.ndarray,
+               line_power: float) -> tuple[float, float]:
+    """(explained power share, largest SNR of an unexplained line) for fundamental f0."""
+    h = np.rint(f / f0)
+    ok = (h >= 1) & (np.abs(f - h * f0) <= tol)
+    worst = float(snr[~ok].max()) if np.any(~ok) else -np.inf
+    return float(lp[ok].sum() / line_power), worst
+
+
+def _explained_all(f: np.ndarray, f0s: np.ndarray, tol: np.ndarray, snr: np.ndarray,
+                   lp: np.ndarray, line_power: float) -> list[tuple[float, float]]:
+    """:func:`_explained` for every f0 in ``f0s`` (the same numbers, element-wise tests done
+    for all candidates in one pass; the sum and max stay per candidate, over the same lines)."""
+    if f0s.size == 0:
+        return []
+    h = np.rint(f[None, :] / f0s[:, None])
+    ok_all = (h >= 1) & (np.abs(f[None, :] - h * f0s[:, None]) <= tol[None, :])
+    out = []
+    for ok in ok_all:
+        worst = float(snr[~ok].max()) if not ok.all() else -np.inf
+        out.append((float(lp[ok].sum() / line_power), worst))
+    return out
+
+
 @functools.lru_cache(maxsize=64)
 def _chi2_median(dof: float) -> float:
     """stats.chi2.median(dof), cached (the same dof at every update of a pipeline)."""
@@ -162,20 +186,16 @@ def line_structure(spectrum: AmplitudeSpectrum, peaks: SpectralPeaks | None = No
 
     snr = np.array([p.snr_db for p in peaks.peaks])
 
-    def explained(f0: float) -> tuple[float, float]:
-        """(explained power share, largest SNR of an unexplained line) for fundamental f0."""
-        h = np.rint(f / f0)
-        ok = (h >= 1) & (np.abs(f - h * f0) <= tol)
-        worst = float(snr[~ok].max()) if np.any(~ok) else -np.inf
-        return float(lp[ok].sum() / line_power), worst
-
     if forcing_frequency is not None:
         cands = [(forcing_frequency / n, n) for n in range(1, int(max_period) + 1)]
     else:
         order = np.argsort(-a)[:3]
         cands = sorted({(float(f[j]) / k, None) for j in order for k in range(1, int(max_period) + 1)},
                        key=lambda c: -c[0])
-    tested = [(f0, n, *explained(f0)) for f0, n in cands if f0 >= 4.0 * float(tol.max())]
+    cands = [(f0, n) for f0, n in cands if f0 >= 4.0 * float(tol.max())]
+    shares = _explained_all(f, np.array([f0 for f0, _ in cands], dtype=float), tol, snr, lp,
+                            line_power)
+    tested = [(f0, n, e, worst) for (f0, n), (e, worst) in zip(cands, shares)]
     harmonic = None
     if tested:
         best_e = max(e for _, _, e, _ in tested)
