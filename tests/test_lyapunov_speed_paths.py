@@ -16,13 +16,14 @@ import pytest
 import systems
 from rotor_twin.analysis import embedding as E
 from rotor_twin.analysis import lyapunov as L
+from rotor_twin.analysis import neighbors as N
 
-_NN_REF = E._theiler_nearest_neighbors_reference
+_NN_REF = N._theiler_nearest_neighbors_reference
 _SUMS_REF = L._divergence_sums_reference
 
 
 def _assert_same_neighbours(P, theiler, query=None, min_distance=0.0):
-    j, d = E.theiler_nearest_neighbors(P, theiler, query=query, min_distance=min_distance)
+    j, d = N.theiler_nearest_neighbors(P, theiler, query=query, min_distance=min_distance)
     P = np.asarray(P, dtype=float)
     q = None if query is None else np.asarray(query, dtype=np.int64)
     j0, d0 = _NN_REF(P, theiler, q, None, min_distance)
@@ -38,12 +39,12 @@ def _sampled_flow(n=6000, dt=0.01):
 def _tier_calls(monkeypatch):
     """Record the sizes of the point sets handed from the compiled search to the tree tiers."""
     calls = []
-    tree_tiers = E._theiler_tree_nearest
+    tree_tiers = N._theiler_tree_nearest
 
     def counting(pts, theiler, q, tree, min_distance):
         calls.append((pts.shape[0], q.size))
         return tree_tiers(pts, theiler, q, tree, min_distance)
-    monkeypatch.setattr(E, "_theiler_tree_nearest", counting)
+    monkeypatch.setattr(N, "_theiler_tree_nearest", counting)
     return calls
 
 
@@ -78,7 +79,7 @@ def test_neighbours_with_exact_ties_and_repeats_take_the_reference_path(monkeypa
     # exact repeats (distance 0, never admissible)
     x = np.random.default_rng(4).integers(0, 40, size=3000).astype(float)
     with monkeypatch.context() as mp:
-        mp.setattr(E, "_theiler_nearest_neighbors_reference", counting_ref)
+        mp.setattr(N, "_theiler_nearest_neighbors_reference", counting_ref)
         for m in (1, 2, 3):
             Y = np.ascontiguousarray(E.delay_embed(x, m, 1))
             _assert_same_neighbours(Y, 3)
