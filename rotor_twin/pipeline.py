@@ -73,6 +73,40 @@ def settings_from_info(info: dict[str, Any]) -> DiagnosticsSection:
                                       if k in DiagnosticsSection.__dataclass_fields__}, "diagnostics")
 
 
+def warm_up(settings: DiagnosticsSection | None = None, fs: float = 2000.0) -> list[Update]:
+    """Run every analysis once on two synthetic signals, so that the first real update is fast.
+
+    A fresh process pays, at its first update, for loading the analyses' numba-cached kernels
+    and for tabulating the spectral window kernels (0.5-1 s in all). The diagnostics node
+    calls this before it subscribes, i.e. before a simulator that waits for its subscribers
+    starts streaming, so that cost is not a stall in the middle of a live stream. The signals
+    (``fs`` Hz, one window of ``settings.window`` s, at most 4 s): a forced whirl with a
+    keyphasor angle (the stroboscopic section) and an autonomous two-frequency one without
+    (the hyperplane section). Returns their updates (each with λ, the 0-1 test, spectrum,
+    Poincaré section, combinations and regime).
+    """
+    base = settings if settings is not None else DiagnosticsSection()
+    win = min(base.window, 4.0)
+    cfg = dataclasses.replace(base, window=win, update_period=win, channels=[],
+                              poincare_shaft="", lyapunov_min_samples=min(
+                                  base.lyapunov_min_samples, int(0.5 * win * fs)))
+    t = np.arange(1, int(round(win * fs)) + 1) / fs
+    f1, f2 = 61.0, 61.0 * (math.sqrt(5.0) - 1.0) / 2.0
+    noise = 1e-3 * np.random.default_rng(0).standard_normal((t.size, 2))
+    x = np.cos(2 * np.pi * f1 * t) + 0.5 * np.cos(2 * np.pi * f2 * t) + noise[:, 0]
+    y = np.sin(2 * np.pi * f1 * t) + 0.5 * np.sin(2 * np.pi * f2 * t) + noise[:, 1]
+    forced = SignalBlock(t=t, y=1e-5 * np.column_stack((x, y, 2e5 * np.pi * f1 * t,
+                                                        np.full(t.size, 2e5 * np.pi * f1))),
+                         names=("x_B", "y_B", "theta_rotor", "Omega_rotor"),
+                         units=("m", "m", "rad", "rad/s"), dt=1.0 / fs)
+    free = SignalBlock(t=t, y=1e-5 * np.column_stack((x, y)), names=("x_B", "y_B"),
+                       units=("m", "m"), dt=1.0 / fs)
+    out: list[Update] = []
+    for block in (forced, free):
+        out += DiagnosticsPipeline(cfg, {}).feed(block)
+    return out
+
+
 class DiagnosticsPipeline:
     """Sliding-window diagnostics over signal blocks (see the module docstring)."""
 
@@ -120,8 +154,9 @@ class DiagnosticsPipeline:
         if self.fs is None:
             raise ValueError("signal block without a sample period")
         cap = int(round(self.settings.window * self.fs))
-        # analysed channels, then the keyphasor angle and speed (NaN where absent)
-        self._ring = A.RingBuffer(max(cap, 16), len(self._cols) + 2)
+        # time, the analysed channels, then the keyphasor angle and speed (NaN where absent):
+        # the window's columns as the analyses read them (no copy per update)
+        self._ring = A.RingBuffer(max(cap, 16), len(self._cols) + 3)
         up = self.settings.update_period
         self.next_t = (math.floor(block.t[0] / up) + 1) * up
 
@@ -149,9 +184,10 @@ class DiagnosticsPipeline:
     def _append(self, block: SignalBlock, a: int, b: int) -> None:
         if b <= a:
             return
-        rows = np.empty((b - a, len(self._cols) + 2))
+        rows = np.empty((b - a, len(self._cols) + 3))
+        rows[:, 0] = block.t[a:b]
         for j, c in enumerate(self._cols):
-            rows[:, j] = block.y[a:b, c]
+            rows[:, j + 1] = block.y[a:b, c]
         rows[:, -2] = block.y[a:b, self._angle_col] if self._angle_col is not None else np.nan
         rows[:, -1] = block.y[a:b, self._speed_col] if self._speed_col is not None else np.nan
         self._ring.append(block.t[a:b], rows)  # type: ignore[union-attr]
@@ -161,8 +197,7 @@ class DiagnosticsPipeline:
         """Run every analysis on the current window (each failure is an ERROR status)."""
         assert self._ring is not None and self.fs is not None and self.channels is not None
         self.updates += 1
-        last = self._ring.last()
-        w = np.column_stack((last.t, last.data))  # columns: t, channels..., angle, speed
+        w = self._ring.last().data  # columns: t, channels..., angle, speed
         need = int(0.5 * self.settings.window * self.fs)
         if w.shape[0] < need:
             st = Status("regime", STALE, "not enough data yet",

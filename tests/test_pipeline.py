@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from rotor_twin.config import DiagnosticsSection, build
-from rotor_twin.pipeline import DiagnosticsPipeline, pick_channels
+from rotor_twin.pipeline import DiagnosticsPipeline, pick_channels, warm_up
 from rotor_twin_msgs_py.blocks import SignalBlock
 
 FS = 2000.0
@@ -173,3 +173,22 @@ def test_embedding_is_reused_while_the_signal_stays_put_and_rechosen_when_it_mov
     # on the schedule: every 4th estimate chooses afresh (24 updates: 6 choices)
     _, n_calls = run(4)
     assert 5 <= n_calls <= 7
+
+
+def test_warm_up_runs_every_analysis_on_both_kinds_of_section():
+    # the diagnostics node's start-up run: every analysis must succeed (an ERROR or a STALE
+    # status would mean a path was not exercised), the forced signal through the
+    # stroboscopic section, the autonomous one through the hyperplane
+    from rotor_twin_msgs_py.diagnostics import OK, WARN
+
+    ups = warm_up(build(DiagnosticsSection, {"window": 8.0, "lyapunov_min_samples": 20000},
+                        "diagnostics"))
+    assert len(ups) == 2
+    for u in ups:
+        assert [s.name for s in u.statuses] == ["spectrum", "poincare", "lyapunov",
+                                                "combination", "regime"]
+        assert all(s.level in (OK, WARN) for s in u.statuses), [s.message for s in u.statuses]
+        assert "λ_max" in u.statuses[2].message
+    kinds = [u.statuses[1].message for u in ups]
+    assert "stroboscopic" in kinds[0] and "hyperplane" in kinds[1]
+    assert "quasi_periodic" in kinds[0] and "quasi_periodic" in ups[0].statuses[4].message

@@ -4,10 +4,14 @@ Thin shell around :class:`rotor_twin.pipeline.DiagnosticsPipeline`; works on the
 streams and on replayed bags alike, since updates follow the data's simulation time.
 
 ROS parameters: ``scenario`` (optional path: its ``diagnostics`` section; otherwise the
-settings arrive with the latched scenario topic or are the defaults), ``use_sim_time``.
+settings arrive with the latched scenario topic or are the defaults), ``warm_up`` (default
+true: run every analysis once on a synthetic signal before subscribing, so that the first
+update of a stream does not stall on loading the compiled kernels; see
+:func:`rotor_twin.pipeline.warm_up`), ``use_sim_time``.
 """
 from __future__ import annotations
 
+import time
 from typing import Any
 
 import numpy as np
@@ -15,7 +19,7 @@ from rclpy.node import Node
 
 from rotor_twin.config import load_scenario
 from rotor_twin.nodes.common import import_msg
-from rotor_twin.pipeline import DiagnosticsPipeline, Update, settings_from_info
+from rotor_twin.pipeline import DiagnosticsPipeline, Update, settings_from_info, warm_up
 from rotor_twin.streams import stamp
 from rotor_twin_msgs_py import topics as T
 from rotor_twin_msgs_py.blocks import ContractError, decode_scenario, msg_to_block
@@ -38,6 +42,12 @@ class DiagnosticsNode(Node):
         self.hardware_id = "unknown"
         self.pipeline: DiagnosticsPipeline | None = None
         self.blocks = 0
+        self.declare_parameter("warm_up", True)
+        if self.get_parameter("warm_up").value:
+            # before subscribing: a simulator waiting for its subscribers starts after this
+            t0 = time.perf_counter()
+            warm_up(self.settings)
+            self.get_logger().info(f"analyses warmed up in {time.perf_counter() - t0:.2f} s")
 
         def pub(topic: T.Topic) -> Any:
             return self.create_publisher(import_msg(topic.msgtype), topic.name,
