@@ -391,3 +391,23 @@ def test_ring_buffer_append_checks():
     rng = np.random.default_rng(3)
     for t in (np.cumsum(rng.uniform(0, 1, 50)), np.array([1.0]), np.array([2.0, 2.0 + 1e-300])):
         assert _finite_and_increasing(t) == (True, bool(np.all(np.diff(t) > 0)))
+
+
+@pytest.mark.parametrize("window", ["hann", "flattop", "blackmanharris", "boxcar",
+                                    ("kaiser", 8.0)])
+def test_window_kernel_tables_from_one_fft_equal_the_direct_sums(window):
+    # the interpolation table and the leakage envelope, tabulated by a zero-padded FFT of the
+    # reference window, against the direct DTFT sums they replaced
+    key = S._window_key(window)
+    d, k0, log_ratio = S._kernel_table(key)
+    np.testing.assert_allclose(k0, S._kernel_dtft(key, d), rtol=0, atol=1e-14)
+    kl, kr = S._kernel_dtft(key, 1.0 + d), S._kernel_dtft(key, 1.0 - d)
+    live = (kl > 1e-6) & (kr > 1e-6)  # away from exact nulls, where the log is round-off
+    assert live.mean() > 0.99
+    np.testing.assert_allclose(log_ratio[live], (np.log(kr) - np.log(kl))[live], rtol=0,
+                               atol=1e-8)
+    de, env, half_width = S._kernel_envelope(key)
+    k = S._kernel_dtft(key, de)
+    np.testing.assert_allclose(env, np.maximum.accumulate(k[::-1])[::-1], rtol=0, atol=1e-13)
+    is_min = np.nonzero((k[1:-1] <= k[:-2]) & (k[1:-1] <= k[2:]))[0]
+    assert half_width == pytest.approx(float(de[is_min[0] + 1]))

@@ -54,7 +54,8 @@ __all__ = [
     "find_peaks",
 ]
 
-_KERNEL_GRID = np.linspace(-0.5, 0.5, 2001)
+_KERNEL_GRID_STEPS = 2000  # grid points per bin
+_KERNEL_GRID = np.linspace(-0.5, 0.5, _KERNEL_GRID_STEPS + 1)
 
 
 # --------------------------------------------------------------------------------------
@@ -91,25 +92,55 @@ def _window_and_sums(window_key, n: int) -> tuple[np.ndarray, float, float]:
         return w, float(w.sum()), float(np.sum(w ** 2))
 
 
+_KERNEL_N_REF = 512
+"""Length of the reference window whose transform tabulates the kernel (bins do not depend
+on N to O(1/N^2))."""
+
+
+def _kernel_dtft(window_key, d: np.ndarray) -> np.ndarray:
+    """|W(d)| / W(0) of the reference window at offsets ``d`` [bins], summed directly (the
+    reference of the FFT tabulation in :func:`_kernel_on_grid`)."""
+    w = _window_array(window_key, _KERNEL_N_REF)
+    n = np.arange(_KERNEL_N_REF)
+    out = np.empty(d.size)
+    for i in range(0, d.size, 512):
+        ph = np.exp(-2j * np.pi * np.outer(d[i:i + 512], n) / _KERNEL_N_REF)
+        out[i:i + 512] = np.abs(ph @ w) / w.sum()
+    return out
+
+
+def _kernel_on_grid(window_key, step: int, d: np.ndarray) -> np.ndarray:
+    """|W(d)| / W(0) at offsets ``d`` that are whole multiples of ``1 / step`` bins.
+
+    One zero-padded FFT of the reference window (length N_ref * step) gives the transform at
+    every multiple of 1/step bins; |W(-d)| = |W(d)| for a real window.
+    """
+    k = np.rint(np.abs(d) * step).astype(np.int64)
+    return _kernel_spectrum(window_key, step)[k]
+
+
+@functools.lru_cache(maxsize=8)
+def _kernel_spectrum(window_key, step: int) -> np.ndarray:
+    """|W| / W(0) of the reference window at every multiple of 1/step bins (read-only)."""
+    w = _window_array(window_key, _KERNEL_N_REF)
+    spec = np.abs(sfft.rfft(w, _KERNEL_N_REF * step)) / w.sum()
+    spec.setflags(write=False)
+    return spec
+
+
 @functools.lru_cache(maxsize=32)
 def _kernel_table(window_key) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Tabulate K(d), K(1-d)/K(1+d) for d in [-0.5, 0.5] (bins) for a named window.
 
     The kernel of a periodic window in bin units is, to O(1/N^2), independent of N; a
-    512-point reference window is used.
+    512-point reference window is used, transformed by one zero-padded FFT (the grid is
+    1/2000 bin; tests/test_analysis_spectrum.py compares it with the direct sum).
     """
-    n_ref = 512
-    w = _window_array(window_key, n_ref)
-    n = np.arange(n_ref)
-
-    def kern(d: np.ndarray) -> np.ndarray:
-        ph = np.exp(-2j * np.pi * np.outer(d, n) / n_ref)
-        return np.abs(ph @ w) / w.sum()
-
     d = _KERNEL_GRID
-    k0 = kern(d)
-    kl = kern(1.0 + d)   # neighbour at k-1 sees offset 1+d
-    kr = kern(1.0 - d)   # neighbour at k+1 sees offset 1-d
+    step = _KERNEL_GRID_STEPS
+    k0 = _kernel_on_grid(window_key, step, d)
+    kl = _kernel_on_grid(window_key, step, 1.0 + d)   # neighbour at k-1 sees offset 1+d
+    kr = _kernel_on_grid(window_key, step, 1.0 - d)   # neighbour at k+1 sees offset 1-d
     with np.errstate(divide="ignore"):
         log_ratio = np.log(np.maximum(kr, 1e-300)) - np.log(np.maximum(kl, 1e-300))
     return d, k0, log_ratio
@@ -128,14 +159,8 @@ def _kernel_slope(window_key) -> np.ndarray:
 def _kernel_envelope(window_key) -> tuple[np.ndarray, np.ndarray, float]:
     """Leakage envelope E(d) = max_{d' >= d} K(d') on d in [0, 255] bins, and the main-lobe
     half-width (first null of K) in bins."""
-    n_ref = 512
-    w = _window_array(window_key, n_ref)
-    n = np.arange(n_ref)
     d = np.arange(0.0, 255.0, 0.05)
-    k = np.empty_like(d)
-    for i in range(0, d.size, 512):
-        ph = np.exp(-2j * np.pi * np.outer(d[i:i + 512], n) / n_ref)
-        k[i:i + 512] = np.abs(ph @ w) / w.sum()
+    k = _kernel_on_grid(window_key, 20, d)
     env = np.maximum.accumulate(k[::-1])[::-1]
     is_min = np.nonzero((k[1:-1] <= k[:-2]) & (k[1:-1] <= k[2:]))[0]
     half_width = float(d[is_min[0] + 1]) if is_min.size else 1.0
