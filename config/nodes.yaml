@@ -13,6 +13,7 @@ rotor_twin_simulator:
 rotor_twin_diagnostics:
   ros__parameters:
     scenario: config/default.yaml
+    warm_up: true           # run every analysis once before subscribing (no first-update stall)
     use_sim_time: true
 rotor_twin_recorder:
   ros__parameters:
