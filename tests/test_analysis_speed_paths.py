@@ -377,7 +377,7 @@ def test_explained_all_matches_per_candidate():
 
 def test_ring_buffer_append_checks():
     from rotor_twin.analysis import AnalysisInputError, RingBuffer
-    from rotor_twin.analysis.window import _finite_and_increasing
+    from rotor_twin.analysis._checks import _finite_and_increasing
     buf = RingBuffer(10, channels=2)
     for t in ([0.0, np.nan], [0.0, np.inf], [-np.inf, 1.0]):
         with pytest.raises(AnalysisInputError, match="NaN or inf"):

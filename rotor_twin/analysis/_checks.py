@@ -1,9 +1,11 @@
-"""Argument checks shared by the analysis modules (one-line errors naming the argument)."""
+"""Input checks shared by the analysis modules: arguments (one-line errors naming them) and
+compiled one-pass checks of arrays (no temporaries, same answers as the numpy expressions)."""
 from __future__ import annotations
 
 import math
 
 import numpy as np
+from numba import njit
 
 from rotor_twin.analysis.errors import AnalysisInputError
 
@@ -23,3 +25,36 @@ def _check_positive(value, name: str) -> float:
     if not (math.isfinite(v) and v > 0.0):
         raise AnalysisInputError(f"{name} must be a finite number > 0, got {value!r}")
     return v
+
+
+
+@njit(cache=True)
+def _finite_and_increasing(t):  # pragma: no cover
+    """(np.all(np.isfinite(t)), np.all(np.diff(t) > 0)) of a 1-D float array in one pass."""
+    for i in range(t.size):
+        if not math.isfinite(t[i]):
+            return False, False
+    for i in range(t.size - 1):
+        if not (t[i + 1] - t[i] > 0):
+            return True, False
+    return True, True
+
+
+@njit(cache=True)
+def _all_finite_2d(x):  # pragma: no cover
+    """np.all(np.isfinite(x)) of a 2-D float array (any strides), without the temporary."""
+    n, d = x.shape
+    for i in range(n):
+        for j in range(d):
+            if not math.isfinite(x[i, j]):
+                return False
+    return True
+
+
+@njit(cache=True)
+def _strictly_increasing(a):  # pragma: no cover
+    """np.all(np.diff(a) > 0) for a 1-D float array, without the temporary."""
+    for i in range(a.size - 1):
+        if not (a[i + 1] - a[i] > 0):
+            return False
+    return True

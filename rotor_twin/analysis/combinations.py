@@ -157,6 +157,29 @@ def _kind_row(coefs: tuple[float, ...]) -> str:
     return _kind(np.asarray(coefs))
 
 
+def _checked_inputs(peaks, bases, base_uncertainty, max_order, half_integer, tolerance_bins,
+                    ambiguity_margin, resolution):
+    """The lines and the validated bases of :func:`label_combinations` (errors name the key)."""
+    f, a, u, df, onesided = _lines_of(peaks, resolution)
+    require(isinstance(bases, Mapping) and len(bases) >= 1,
+            "bases must be a mapping name -> frequency (Hz) with at least one entry")
+    names = [str(k) for k in bases]
+    fb = np.array([float(bases[k]) for k in bases])
+    require(np.all(np.isfinite(fb) & (fb > 0)), f"base frequencies {dict(bases)} must all be > 0 Hz")
+    if isinstance(base_uncertainty, Mapping):
+        sb = np.array([float(base_uncertainty.get(k, 0.0)) for k in bases])
+    else:
+        sb = np.full(fb.shape, float(base_uncertainty))
+    require(np.all(sb >= 0), "base_uncertainty must be >= 0")
+    require(int(max_order) == max_order and 1 <= max_order <= 20,
+            f"max_order={max_order} must be an integer in [1, 20]")
+    require(tolerance_bins >= 0, f"tolerance_bins={tolerance_bins} must be >= 0")
+    require(ambiguity_margin >= 0, f"ambiguity_margin={ambiguity_margin} must be >= 0")
+    require(len(names) <= 4 or not half_integer, "half_integer is supported for <= 4 bases")
+    require(len(names) <= 6, "at most 6 base frequencies")
+    return f, a, u, df, onesided, names, fb, sb
+
+
 def label_combinations(peaks: SpectralPeaks | Sequence[float], bases: Mapping[str, float], *,
                        base_uncertainty: Mapping[str, float] | float = 0.0, max_order: int = 6,
                        half_integer: bool = False, tolerance_bins: float = 0.5,
@@ -185,23 +208,9 @@ def label_combinations(peaks: SpectralPeaks | Sequence[float], bases: Mapping[st
 
     Returns :class:`CombinationLabels`.
     """
-    f, a, u, df, onesided = _lines_of(peaks, resolution)
-    require(isinstance(bases, Mapping) and len(bases) >= 1,
-            "bases must be a mapping name -> frequency (Hz) with at least one entry")
-    names = [str(k) for k in bases]
-    fb = np.array([float(bases[k]) for k in bases])
-    require(np.all(np.isfinite(fb) & (fb > 0)), f"base frequencies {dict(bases)} must all be > 0 Hz")
-    if isinstance(base_uncertainty, Mapping):
-        sb = np.array([float(base_uncertainty.get(k, 0.0)) for k in bases])
-    else:
-        sb = np.full(fb.shape, float(base_uncertainty))
-    require(np.all(sb >= 0), "base_uncertainty must be >= 0")
-    require(int(max_order) == max_order and 1 <= max_order <= 20,
-            f"max_order={max_order} must be an integer in [1, 20]")
-    require(tolerance_bins >= 0, f"tolerance_bins={tolerance_bins} must be >= 0")
-    require(ambiguity_margin >= 0, f"ambiguity_margin={ambiguity_margin} must be >= 0")
-    require(len(names) <= 4 or not half_integer, "half_integer is supported for <= 4 bases")
-    require(len(names) <= 6, "at most 6 base frequencies")
+    f, a, u, df, onesided, names, fb, sb = _checked_inputs(
+        peaks, bases, base_uncertainty, max_order, half_integer, tolerance_bins,
+        ambiguity_margin, resolution)
 
     coefs, cx, abs_coefs, coef_rows = _grid(len(names), max_order + ambiguity_margin,
                                             half_integer)
@@ -262,23 +271,9 @@ def _label_combinations_reference(peaks: SpectralPeaks | Sequence[float], bases:
                        ambiguity_margin: float = 1.0, resolution: float | None = None
                        ) -> CombinationLabels:
     """The original per-line :func:`label_combinations` (reference for the tests)."""
-    f, a, u, df, onesided = _lines_of(peaks, resolution)
-    require(isinstance(bases, Mapping) and len(bases) >= 1,
-            "bases must be a mapping name -> frequency (Hz) with at least one entry")
-    names = [str(k) for k in bases]
-    fb = np.array([float(bases[k]) for k in bases])
-    require(np.all(np.isfinite(fb) & (fb > 0)), f"base frequencies {dict(bases)} must all be > 0 Hz")
-    if isinstance(base_uncertainty, Mapping):
-        sb = np.array([float(base_uncertainty.get(k, 0.0)) for k in bases])
-    else:
-        sb = np.full(fb.shape, float(base_uncertainty))
-    require(np.all(sb >= 0), "base_uncertainty must be >= 0")
-    require(int(max_order) == max_order and 1 <= max_order <= 20,
-            f"max_order={max_order} must be an integer in [1, 20]")
-    require(tolerance_bins >= 0, f"tolerance_bins={tolerance_bins} must be >= 0")
-    require(ambiguity_margin >= 0, f"ambiguity_margin={ambiguity_margin} must be >= 0")
-    require(len(names) <= 4 or not half_integer, "half_integer is supported for <= 4 bases")
-    require(len(names) <= 6, "at most 6 base frequencies")
+    f, a, u, df, onesided, names, fb, sb = _checked_inputs(
+        peaks, bases, base_uncertainty, max_order, half_integer, tolerance_bins,
+        ambiguity_margin, resolution)
 
     coefs = _coefficient_grid(len(names), max_order + ambiguity_margin, half_integer)
     pred = coefs @ fb

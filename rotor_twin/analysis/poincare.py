@@ -42,6 +42,8 @@ import numpy as np
 from numba import njit
 from scipy import fft as sfft
 
+from ._checks import _all_finite_2d, _strictly_increasing
+from ._checks import _finite_and_increasing as _finite_and_increasing_1d
 from ._results import ResultMixin
 from .errors import AnalysisInputError, require
 
@@ -89,7 +91,7 @@ def _as_states(t, states) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _finite_and_increasing(t: np.ndarray, x: np.ndarray) -> tuple[bool, bool]:
-    """(all of t and x finite, t strictly increasing) in one compiled pass.
+    """(all of t and x finite, t strictly increasing) by compiled passes.
 
     Same answers as ``np.all(np.isfinite(x)) and np.all(np.isfinite(t))`` and
     ``np.all(np.diff(t) > 0)`` without their (n, d) temporaries.
@@ -97,32 +99,9 @@ def _finite_and_increasing(t: np.ndarray, x: np.ndarray) -> tuple[bool, bool]:
     if x.dtype != np.float64 or t.dtype != np.float64:
         return (bool(np.all(np.isfinite(x)) and np.all(np.isfinite(t))),
                 bool(np.all(np.diff(t) > 0)))
-    return _finite_and_increasing_kernel(t, x)
+    finite_t, increasing = _finite_and_increasing_1d(t)
+    return finite_t and _all_finite_2d(x), increasing
 
-
-@njit(cache=True)
-def _finite_and_increasing_kernel(t, x):  # pragma: no cover
-    n, d = x.shape
-    for i in range(n):
-        for j in range(d):
-            if not math.isfinite(x[i, j]):
-                return False, False
-    for i in range(t.size):
-        if not math.isfinite(t[i]):
-            return False, False
-    for i in range(t.size - 1):
-        if not (t[i + 1] - t[i] > 0):
-            return True, False
-    return True, True
-
-
-@njit(cache=True)
-def _strictly_increasing(a):  # pragma: no cover
-    """np.all(np.diff(a) > 0) for a 1-D float array, without the temporary."""
-    for i in range(a.size - 1):
-        if not (a[i + 1] - a[i] > 0):
-            return False
-    return True
 
 
 def _reference_scale(x: np.ndarray) -> float:

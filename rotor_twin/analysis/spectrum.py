@@ -273,6 +273,17 @@ def _segment_length(n: int, fs: float, segment_length: int | None, resolution: f
     return int(segment_length)
 
 
+def _detrended_segments(z: np.ndarray, nseg: int, overlap: float, detrend: str) -> np.ndarray:
+    """The overlapping length-``nseg`` segments of ``z``, detrended (a view if ``"none"``)."""
+    step = max(1, int(round(nseg * (1.0 - overlap))))
+    segs = sliding_window_view(z, nseg)[::step]
+    if detrend == "constant":
+        segs = segs - segs.mean(axis=1, keepdims=True)
+    elif detrend == "linear":
+        segs = signal.detrend(segs, axis=1, type="linear")
+    return segs
+
+
 def _welch(z: np.ndarray, fs: float, segment_length: int | None, resolution: float | None,
            overlap: float, window, detrend: str, onesided: bool):
     """Power-averaged |DFT|^2 / (sum w)^2 per bin plus segmentation facts."""
@@ -284,12 +295,7 @@ def _welch(z: np.ndarray, fs: float, segment_length: int | None, resolution: flo
     require(np.all(np.isfinite(z)), "signal contains NaN or inf samples")
     n = z.size
     nseg = _segment_length(n, fs, segment_length, resolution)
-    step = max(1, int(round(nseg * (1.0 - overlap))))
-    segs = sliding_window_view(z, nseg)[::step]
-    if detrend == "constant":
-        segs = segs - segs.mean(axis=1, keepdims=True)
-    elif detrend == "linear":
-        segs = signal.detrend(segs, axis=1, type="linear")
+    segs = _detrended_segments(z, nseg, overlap, detrend)
     key = _window_key(window)
     w, w_sum, w2_sum = _window_and_sums(key, nseg)
     if segs.flags.writeable and segs.flags.owndata:
@@ -315,12 +321,7 @@ def _welch_reference(z: np.ndarray, fs: float, segment_length: int | None,
     """The original (uncached, out-of-place) :func:`_welch`, kept as the tests' reference."""
     n = z.size
     nseg = _segment_length(n, fs, segment_length, resolution)
-    step = max(1, int(round(nseg * (1.0 - overlap))))
-    segs = sliding_window_view(z, nseg)[::step]
-    if detrend == "constant":
-        segs = segs - segs.mean(axis=1, keepdims=True)
-    elif detrend == "linear":
-        segs = signal.detrend(segs, axis=1, type="linear")
+    segs = _detrended_segments(z, nseg, overlap, detrend)
     key = _window_key(window)
     w = _window_array(key, nseg)
     if onesided:

@@ -8,29 +8,16 @@ gives the same windows.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
-from numba import njit
 
+from ._checks import _finite_and_increasing
 from ._results import ResultMixin
 from .errors import AnalysisInputError, require
 
 __all__ = ["RingBuffer", "WindowData"]
-
-
-@njit(cache=True)
-def _finite_and_increasing(t):  # pragma: no cover
-    """(np.all(np.isfinite(t)), np.all(np.diff(t) > 0)) of a 1-D float array in one pass."""
-    for i in range(t.size):
-        if not math.isfinite(t[i]):
-            return False, False
-    for i in range(t.size - 1):
-        if not (t[i + 1] - t[i] > 0):
-            return True, False
-    return True, True
 
 
 @dataclass(frozen=True)
