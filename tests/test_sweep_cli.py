@@ -123,3 +123,20 @@ def test_bad_sweep_arguments_are_one_line_errors(tmp_path):
     with pytest.raises(RotorTwinError, match="param"):
         run_sweep(_args(str(CONFIG), "--param", "no_such", "--from", "1", "--to", "2",
                         "--steps", "2", "-o", str(tmp_path), "--no-progress"))
+    with pytest.raises(RotorTwinError, match="not a scheduler address"):
+        run_sweep(_args(str(CONFIG), "--param", "omega_i", "--from", "1", "--to", "2",
+                        "--steps", "2", "-o", str(tmp_path), "--no-progress",
+                        "--dask", "scheduler:8786"))
+
+
+def test_sweep_on_a_local_dask_cluster_writes_what_the_local_run_writes(tmp_path):
+    # the same sweep through Dask (two worker processes on 127.0.0.1) and in this process:
+    # the Poincaré points file is identical
+    common = [str(CONFIG), "--param", "omega_i", "--from", "0.8", "--to", "1.0", "--steps",
+              "3", "--both-directions", "--settle", "40", "--warmup", "100", "--record", "24",
+              "--samples-per-period", "8", "--no-progress"]
+    run_sweep(_args(*common, "--jobs", "1", "-o", str(tmp_path / "here")))
+    run_sweep(_args(*common, "--jobs", "2", "--dask", "local", "-o", str(tmp_path / "dask")))
+    here = (tmp_path / "here" / "sweep_points.csv").read_text()
+    assert here.count("\n") > 6 * 24
+    assert (tmp_path / "dask" / "sweep_points.csv").read_text() == here

@@ -20,19 +20,16 @@ Generic over :class:`rotor_twin.models.base.DrivetrainModel`:
 
 Parallelism: the work is split into *branches* (each direction, optionally cut into contiguous
 chunks that start from the model's initial state with an extra warm-up) and the branches run in
-a :class:`concurrent.futures.ProcessPoolExecutor` (spawn context). Workers receive only the model
-name, its params dataclass and plain settings and rebuild the model (numba functions are not
-pickled; each worker compiles the integrators once, a few seconds). On a cluster the same
-worker function runs under Dask unchanged::
+a :class:`concurrent.futures.ProcessPoolExecutor` (spawn context), or in any
+``concurrent.futures.Executor`` passed as ``executor``. Workers receive only the model name,
+its params dataclass and plain settings and rebuild the model (numba functions are not
+pickled; each worker compiles the integrators once, a few seconds). On a cluster the branches
+go to Dask (:func:`rotor_twin.integrate.cluster.dask_executor`, ``rotor-twin sweep --dask
+ADDRESS``)::
 
-    from dask.distributed import Client
-    client = Client("tcp://scheduler:8786")
-    settings = SweepSettings(channels=("dte", "dte_rate"))      # name the channels
-    branches = plan_branches(values, ("forward", "backward"), chunks=16)
-    futures = client.map(run_branch, [name] * len(branches), [params] * len(branches),
-                         [param] * len(branches), [b.values for b in branches],
-                         [settings] * len(branches), [b.warmup for b in branches])
-    result = SweepResult.from_branches(name, param, settings, branches, client.gather(futures))
+    from rotor_twin.integrate.cluster import dask_executor
+    with dask_executor("tcp://scheduler:8786") as ex:
+        result = bifurcation_sweep("gear_pair", values, "omega_i", chunks=16, executor=ex)
 
 (no home-made distributed engine here: Dask does scheduling, retries and data movement).
 """
@@ -46,7 +43,7 @@ import os
 import queue as queue_mod
 import sys
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor, wait, FIRST_COMPLETED
+from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, as_completed, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -464,7 +461,8 @@ def bifurcation_sweep(model: str | DrivetrainModel, values: Sequence[float] | np
                       directions: Sequence[str] = DIRECTIONS,
                       settings: SweepSettings | None = None, n_workers: int | None = None,
                       chunks: int = 1, warmup: int | None = None, progress: bool | None = None,
-                      state0: np.ndarray | None = None) -> SweepResult:
+                      state0: np.ndarray | None = None, executor: Executor | None = None
+                      ) -> SweepResult:
     """Bifurcation sweep of ``model`` over ``values`` of ``param``, forward and backward.
 
     ``model``: a registered name (with ``params``, default the nominal ones) or an instance.
@@ -474,7 +472,10 @@ def bifurcation_sweep(model: str | DrivetrainModel, values: Sequence[float] | np
     reversed). ``chunks``: contiguous pieces per direction (see :func:`plan_branches`).
     ``n_workers``: processes (default: min(branches, CPU count); 1 runs in this process).
     ``progress``: tqdm bar (None: only when stderr is a TTY). ``state0``: initial state of the
-    first chunk of every direction (default: the model's ``initial_state()``).
+    first chunk of every direction (default: the model's ``initial_state()``). ``executor``:
+    run the branches there instead (a ``concurrent.futures.Executor``, e.g. a Dask client's
+    :func:`~rotor_twin.integrate.cluster.dask_executor`; ``n_workers`` is then ignored and the
+    bar advances per finished branch). The rows do not depend on where the branches ran.
     Returns a :class:`SweepResult` (forward rows first, then backward rows).
     """
     settings = settings or SweepSettings()
@@ -506,7 +507,9 @@ def bifurcation_sweep(model: str | DrivetrainModel, values: Sequence[float] | np
     disable = (not sys.stderr.isatty()) if progress is None else (not progress)
     bar = tqdm(total=total, desc=f"sweep {name}.{pname}", unit="step", disable=disable)
     try:
-        if workers == 1:
+        if executor is not None:
+            results = _run_on(executor, name, p, param, branches, starts, settings, bar)
+        elif workers == 1:
             q: Any = _BarQueue(bar)
             results = [run_branch(name, p, param, b.values, settings, b.warmup, s0, q)
                        for b, s0 in zip(branches, starts)]
@@ -544,6 +547,19 @@ def _run_parallel(name: str, p: Any, param: str | None, branches: list[Branch],
                     f.result()  # re-raise a worker's exception here
             _drain(q, bar)
             return [f.result() for f in futs]
+
+
+def _run_on(executor: Executor, name: str, p: Any, param: str | None, branches: list[Branch],
+            starts: list[np.ndarray | None], settings: SweepSettings,
+            bar: Any) -> list[list[StepResult]]:
+    """The branches on a given executor (no progress queue across machines: per branch)."""
+    futs = [executor.submit(run_branch, name, p, param, b.values, settings, b.warmup, s0, None)
+            for b, s0 in zip(branches, starts)]
+    size = {f: len(b.values) for f, b in zip(futs, branches)}
+    for f in as_completed(futs):
+        f.result()  # re-raise a worker's exception here
+        bar.update(size[f])
+    return [f.result() for f in futs]
 
 
 def _drain(q: Any, bar: Any) -> None:

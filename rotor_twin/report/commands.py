@@ -14,6 +14,7 @@ which ``cli.main`` prints without a traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import json
 import sys
@@ -106,6 +107,10 @@ def add_sweep_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="output folder (default: runs/sweep-<scenario>-<param>)")
     p.add_argument("--jobs", type=int, default=None, metavar="J",
                    help="worker processes (default: one per branch, at most the CPU count)")
+    p.add_argument("--dask", metavar="ADDRESS", default=None,
+                   help="run the branches on a Dask cluster: its scheduler (tcp://host:8786), "
+                        "or 'local' for --jobs worker processes on this machine (needs the "
+                        "'cluster' extra)")
     p.add_argument("--chunks", type=int, default=1, metavar="C",
                    help="contiguous pieces per direction run in parallel (breaks continuation "
                         "at the piece borders; default 1)")
@@ -169,9 +174,17 @@ def run_sweep(args: argparse.Namespace) -> int:
     directions = ("forward", "backward") if args.both_directions else ("forward",)
     param = None if args.param == model.speed_parameter else args.param
     t0 = time.perf_counter()
-    result = bifurcation_sweep(model.name, values, param, params=params, directions=directions,
-                               settings=settings, n_workers=args.jobs, chunks=args.chunks,
-                               progress=False if args.no_progress else None)
+    with contextlib.ExitStack() as stack:
+        executor = None
+        if args.dask:
+            from rotor_twin.integrate.cluster import dask_executor
+
+            executor = stack.enter_context(dask_executor(args.dask, args.jobs))
+        result = bifurcation_sweep(model.name, values, param, params=params,
+                                   directions=directions, settings=settings,
+                                   n_workers=args.jobs, chunks=args.chunks,
+                                   progress=False if args.no_progress else None,
+                                   executor=executor)
     wall = time.perf_counter() - t0
     out = Path(args.output) if args.output else Path("runs") / f"sweep-{sc.scenario.name}-{args.param}"
     p_unit, c_units = _units(model, result.param)
