@@ -14,6 +14,7 @@ rotor_twin_diagnostics:
   ros__parameters:
     scenario: config/default.yaml
     warm_up: true           # run every analysis once before subscribing (no first-update stall)
+    scenario_wait: 2.0      # s: hold signal blocks that arrive before the latched scenario
     use_sim_time: true
 rotor_twin_recorder:
   ros__parameters:

@@ -3,8 +3,15 @@
 Thin shell around :class:`rotor_twin.pipeline.DiagnosticsPipeline`; works on the twin's live
 streams and on replayed bags alike, since updates follow the data's simulation time.
 
+The analysis is set up from the latched scenario message (shaft names, base and natural
+frequencies), so blocks that arrive before it (a late-joining transient-local sample can
+follow the first blocks) are held, for at most ``scenario_wait`` wall seconds, and then
+analysed in order: the updates are those of the offline analysis of the same data. Without a
+scenario message by then the node analyses with what the blocks say (and warns).
+
 ROS parameters: ``scenario`` (optional path: its ``diagnostics`` section; otherwise the
-settings arrive with the latched scenario topic or are the defaults), ``warm_up`` (default
+settings arrive with the latched scenario topic or are the defaults), ``scenario_wait``
+(default 2.0 s; 0: do not wait), ``warm_up`` (default
 true: run every analysis once on a synthetic signal before subscribing, so that the first
 update of a stream does not stall on loading the compiled kernels; see
 :func:`rotor_twin.pipeline.warm_up`), ``use_sim_time``.
@@ -15,6 +22,7 @@ import time
 from typing import Any
 
 import numpy as np
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from rotor_twin.config import load_scenario
@@ -22,7 +30,7 @@ from rotor_twin.nodes.common import import_msg
 from rotor_twin.pipeline import DiagnosticsPipeline, Update, settings_from_info, warm_up
 from rotor_twin.streams import stamp
 from rotor_twin_msgs_py import topics as T
-from rotor_twin_msgs_py.blocks import ContractError, decode_scenario, msg_to_block
+from rotor_twin_msgs_py.blocks import ContractError, SignalBlock, decode_scenario, msg_to_block
 from rotor_twin_msgs_py.diagnostics import to_rclpy
 from rotor_twin_msgs_py.qos import profile
 
@@ -42,6 +50,11 @@ class DiagnosticsNode(Node):
         self.hardware_id = "unknown"
         self.pipeline: DiagnosticsPipeline | None = None
         self.blocks = 0
+        self.declare_parameter("scenario_wait", 2.0)
+        self.scenario_wait = float(self.get_parameter("scenario_wait").value)
+        self._pending: list[SignalBlock] = []  # blocks received before the scenario message
+        self._wait_timer: Any = None
+        self._gave_up = False  # scenario_wait passed without a scenario message
         self.declare_parameter("warm_up", True)
         if self.get_parameter("warm_up").value:
             # before subscribing: a simulator waiting for its subscribers starts after this
@@ -70,6 +83,8 @@ class DiagnosticsNode(Node):
         self.hardware_id = str(self.info.get("scenario", "unknown"))
         if self.pipeline is not None:
             self.pipeline.info = self.info
+        elif self._pending:
+            self._release_pending()
 
     def _make_pipeline(self) -> DiagnosticsPipeline:
         settings = self.settings if self.settings is not None else settings_from_info(self.info)
@@ -82,9 +97,44 @@ class DiagnosticsNode(Node):
             self.get_logger().warning(f"ignoring signal block: {e}")
             return
         if self.pipeline is None:
-            self.pipeline = self._make_pipeline()
-            self.get_logger().info(f"first signal block at t = {block.t[0]:.4g} s: "
-                                   f"{len(block.names)} channels at {1 / block.dt:g} Hz")
+            if not self.info and self.scenario_wait > 0 and not self._gave_up:
+                if self._wait_timer is None:
+                    self._wait_timer = self.create_timer(
+                        self.scenario_wait, self._stop_waiting,
+                        clock=Clock(clock_type=ClockType.STEADY_TIME))
+                self._pending.append(block)
+                return
+            self._start(block)
+        self._feed(block)
+
+    def _stop_waiting(self) -> None:
+        self._gave_up = True
+        if self.pipeline is None and self._pending:
+            self.get_logger().warning(
+                f"no scenario message within {self.scenario_wait:g} s of the first signal "
+                "block: analysing without it (no shaft names, base or natural frequencies)")
+            self._release_pending()
+        self._cancel_wait()
+
+    def _release_pending(self) -> None:
+        self._cancel_wait()
+        blocks, self._pending = self._pending, []
+        self._start(blocks[0])
+        for b in blocks:
+            self._feed(b)
+
+    def _cancel_wait(self) -> None:
+        if self._wait_timer is not None:
+            self._wait_timer.cancel()  # (may run inside the timer's own callback: no destroy)
+
+    def _start(self, block: SignalBlock) -> None:
+        self.pipeline = self._make_pipeline()
+        self.get_logger().info(f"first signal block at t = {block.t[0]:.4g} s: "
+                               f"{len(block.names)} channels at {1 / block.dt:g} Hz"
+                               + ("" if self.info else " (no scenario message)"))
+
+    def _feed(self, block: SignalBlock) -> None:
+        assert self.pipeline is not None
         self.blocks += 1
         for upd in self.pipeline.feed(block):
             if self.pipeline.updates == 1:
