@@ -20,7 +20,9 @@ simulator's model Lyapunov exponent every 5 s; the signals QoS is reliable, so a
 throttles the simulator), and transport only (simulator without the model Lyapunov exponent,
 + subscriber); and once paced to the wall clock at 10 kHz with the diagnostics node, where
 the latency is that of the processing rather than of a queue. CPU seconds of the children and of this
-process are printed beside. Target: >= 200,000 samples/s without loss; with the diagnostics node
+process are printed beside. With the diagnostics node, the simulator is started once this
+subscriber has matched the node's ``/diagnostics`` writer (volatile QoS: an update published
+before the match would not reach it), as a user's tool that is up before the run. Target: >= 200,000 samples/s without loss; with the diagnostics node
 it is judged on the slower of delivery to the subscriber and analysis by the diagnostics node
 (simulated time between its first and last update over their arrival times), with every update
 received.
@@ -130,8 +132,8 @@ def live_run(ctx: Context, rate: float, duration: float, with_diagnostics: bool 
     node = rclpy.create_node("rotor_twin_bench_live")
     node.create_subscription(import_msg(T.SIGNALS.msgtype), T.SIGNALS.name, on_block,
                              profile(T.SIGNALS.qos).to_rclpy())
-    node.create_subscription(import_msg(T.DIAGNOSTICS.msgtype), T.DIAGNOSTICS.name, on_diag,
-                             profile(T.DIAGNOSTICS.qos).to_rclpy())
+    diag_sub = node.create_subscription(import_msg(T.DIAGNOSTICS.msgtype), T.DIAGNOSTICS.name,
+                                        on_diag, profile(T.DIAGNOSTICS.qos).to_rclpy())
     ex = SingleThreadedExecutor()
     ex.add_node(node)
     logs = ctx.scratch / f"live_{int(rate)}_{int(with_diagnostics)}_{pacing}"
@@ -143,6 +145,12 @@ def live_run(ctx: Context, rate: float, duration: float, with_diagnostics: bool 
             procs["diagnostics"] = subprocess.Popen(
                 _command() + ["node", "diagnostics", "--ros-args", "-p", f"scenario:={scen}"],
                 cwd=REPO, stdout=open(logs / "diagnostics.out", "w"), stderr=subprocess.STDOUT)
+        if with_diagnostics:
+            # the node's /diagnostics writer matched by this subscriber before the stream
+            # starts (volatile QoS: an update published before the match would be lost here)
+            t_match = time.monotonic() + 60.0
+            while diag_sub.get_publisher_count() < 1 and time.monotonic() < t_match:
+                ex.spin_once(timeout_sec=0.05)
         procs["simulator"] = subprocess.Popen(
             _command() + ["node", "simulator", "--ros-args", "-p", f"scenario:={scen}",
                           "-p", f"pacing:={pacing}", "-p", f"duration:={duration}",

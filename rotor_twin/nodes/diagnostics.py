@@ -55,12 +55,6 @@ class DiagnosticsNode(Node):
         self._pending: list[SignalBlock] = []  # blocks received before the scenario message
         self._wait_timer: Any = None
         self._gave_up = False  # scenario_wait passed without a scenario message
-        self.declare_parameter("warm_up", True)
-        if self.get_parameter("warm_up").value:
-            # before subscribing: a simulator waiting for its subscribers starts after this
-            t0 = time.perf_counter()
-            warm_up(self.settings)
-            self.get_logger().info(f"analyses warmed up in {time.perf_counter() - t0:.2f} s")
 
         def pub(topic: T.Topic) -> Any:
             return self.create_publisher(import_msg(topic.msgtype), topic.name,
@@ -69,6 +63,13 @@ class DiagnosticsNode(Node):
         self.pub_diag = pub(T.DIAGNOSTICS)
         self.pub_spec = pub(T.SPECTRUM)
         self.pub_poin = pub(T.POINCARE)
+        self.declare_parameter("warm_up", True)
+        if self.get_parameter("warm_up").value:
+            # after the publishers (their discovery runs meanwhile), before subscribing: a
+            # simulator waiting for its subscribers starts after this
+            t0 = time.perf_counter()
+            warm_up(self.settings)
+            self.get_logger().info(f"analyses warmed up in {time.perf_counter() - t0:.2f} s")
         self.create_subscription(import_msg(T.SCENARIO.msgtype), T.SCENARIO.name, self._on_scenario,
                                  profile(T.SCENARIO.qos).to_rclpy())
         self.create_subscription(import_msg(T.SIGNALS.msgtype), T.SIGNALS.name, self._on_block,
