@@ -95,16 +95,22 @@ class StreamEncoder:
             (T.SIGNALS.name, t_end, block_to_cdr(SignalBlock(
                 t=blk.t, y=blk.y, names=self.names, units=self.units, dt=self.sim.dt))),
         ]
-        for shaft, te in blk.events:
-            out.append((T.KEYPHASOR.name, te, cdr.time_reference(te, shaft, T.FRAME_ID)))
+        if blk.events:
+            raws: list[bytes] = [b""] * len(blk.events)
+            for shaft in {s for s, _ in blk.events}:  # one vectorised encoding per shaft
+                idx = [i for i, (s, _) in enumerate(blk.events) if s == shaft]
+                for i, raw in zip(idx, cdr.time_references([blk.events[i][1] for i in idx],
+                                                           shaft, T.FRAME_ID)):
+                    raws[i] = raw
+            out += [(T.KEYPHASOR.name, te, raw) for (_, te), raw in zip(blk.events, raws)]
         if self.decimate and self.joints:
             first = (-self.samples) % self.decimate
             rows = blk.y[first::self.decimate]
             times = blk.t[first::self.decimate]
             cols = np.array([[j[1], j[2], j[3]] for j in self.joints])  # (joints, 3), -1: none
             vals = np.where(cols[None] >= 0, rows[:, np.maximum(cols, 0)], 0.0)  # (rows, joints, 3)
-            for ti, v in zip(times, vals):
-                out.append((T.JOINT_STATES.name, float(ti), cdr.joint_state(
-                    float(ti), T.FRAME_ID, self.joint_names, v[:, 0], v[:, 1], v[:, 2])))
+            raws = cdr.joint_states(times, T.FRAME_ID, self.joint_names,
+                                    vals[:, :, 0], vals[:, :, 1], vals[:, :, 2])
+            out += [(T.JOINT_STATES.name, float(ti), raw) for ti, raw in zip(times, raws)]
         self.samples += len(blk.t)
         return out

@@ -11,6 +11,7 @@ data, and a tool that knows nothing of this package can still decode it.
 """
 from __future__ import annotations
 
+import functools
 import json
 from dataclasses import dataclass
 from typing import Any
@@ -42,6 +43,7 @@ class SignalBlock:
             raise KeyError(f"no channel {name!r} (have: {', '.join(self.names)})") from None
 
 
+@functools.lru_cache(maxsize=64)
 def _labels(names: tuple[str, ...], units: tuple[str, ...]) -> str:
     for n in names:
         if any(ch in n for ch in ",[]"):
@@ -67,7 +69,7 @@ def block_labels(block: SignalBlock) -> list[tuple[str, int, int]]:
     """The two layout dimensions ``(label, size, stride)`` of a signal block."""
     n, c = block.y.shape
     return [(f"sample;dt={block.dt!r}", n, n * (c + 1)),
-            (_labels(block.names, block.units), c + 1, c + 1)]
+            (_labels(tuple(block.names), tuple(block.units)), c + 1, c + 1)]
 
 
 def block_data(block: SignalBlock) -> np.ndarray:
@@ -81,9 +83,9 @@ def block_data(block: SignalBlock) -> np.ndarray:
 
 def block_to_cdr(block: SignalBlock) -> bytes:
     """The serialized Float64MultiArray of ``block`` (what a subscriber or a bag receives)."""
-    from rotor_twin_msgs_py.cdr import float64_multiarray
+    from rotor_twin_msgs_py.cdr import float64_multiarray_columns
 
-    return float64_multiarray(block_labels(block), block_data(block))
+    return float64_multiarray_columns(block_labels(block), block.t, block.y)
 
 
 def fill_block_msg(msg: Any, dim_cls: Any, block: SignalBlock) -> Any:

@@ -96,6 +96,24 @@ def time_reference(t: float, source: str, frame_id: str) -> bytes:
     return st.pack(head, sec, nsec, mid, sec, nsec, tail)
 
 
+def time_references(times: Sequence[float], source: str, frame_id: str) -> list[bytes]:
+    """:func:`time_reference` of each time in ``times`` (one source), in one vectorised pass."""
+    st, head, mid, tail = _time_reference_template(source, frame_id)
+    rows = len(times)
+    if rows == 0:
+        return []
+    off = 12 + len(mid)  # byte offset of time_ref (after the header, the frame id, padding)
+    dtype = np.dtype({"names": ["s0", "n0", "s1", "n1"], "formats": ["<i4", "<u4", "<i4", "<u4"],
+                      "offsets": [4, 8, off, off + 4], "itemsize": st.size})
+    buf = bytearray(st.pack(head, 0, 0, mid, 0, 0, tail) * rows)
+    arr = np.frombuffer(buf, dtype=dtype)
+    n = np.maximum(np.rint(np.asarray(times, dtype=float) * 1e9), 0.0).astype(np.int64)
+    arr["s0"] = arr["s1"] = n // 1_000_000_000
+    arr["n0"] = arr["n1"] = n % 1_000_000_000
+    L = st.size
+    return [bytes(buf[i * L:(i + 1) * L]) for i in range(rows)]
+
+
 def joint_state(t: float, frame_id: str, names: Sequence[str], position: np.ndarray,
                 velocity: np.ndarray, effort: np.ndarray) -> bytes:
     """``sensor_msgs/msg/JointState``."""
@@ -108,6 +126,88 @@ def joint_state(t: float, frame_id: str, names: Sequence[str], position: np.ndar
     w.f64_seq(velocity)
     w.f64_seq(effort)
     return bytes(w.b)
+
+
+@functools.lru_cache(maxsize=64)
+def _joint_state_layout(frame_id: str, names: tuple[str, ...]) -> tuple[bytes, np.dtype]:
+    """The bytes of a JointState with zero stamp and values, and a dtype of its varying fields.
+
+    For fixed names the layout is fixed: the stamp at byte 4 and the three float64 arrays at
+    offsets found while writing the template (CDR aligns the doubles relative to the end of the
+    4-byte encapsulation header, so they are not 8-aligned in the buffer: the dtype is packed).
+    """
+    w = _Writer()
+    w.header(0, frame_id)
+    w.u32(len(names))
+    for n in names:
+        w.string(n)
+    offsets = []
+    for _ in range(3):
+        w.u32(len(names))
+        w.align(8)
+        offsets.append(len(w.b))
+        w.b += bytes(8 * len(names))
+    k = len(names)
+    dtype = np.dtype({"names": ["sec", "nanosec", "position", "velocity", "effort"],
+                      "formats": ["<i4", "<u4", ("<f8", k), ("<f8", k), ("<f8", k)],
+                      "offsets": [4, 8, *offsets], "itemsize": len(w.b)})
+    return bytes(w.b), dtype
+
+
+def joint_states(times: Sequence[float], frame_id: str, names: Sequence[str],
+                 position: np.ndarray, velocity: np.ndarray, effort: np.ndarray) -> list[bytes]:
+    """:func:`joint_state` for each row (time ``times[i]``, values ``position[i]``, ...), in one
+    vectorised pass over a cached template (the same bytes as :func:`joint_state`)."""
+    names = tuple(names)
+    rows = len(times)
+    if not names or rows == 0:
+        return [joint_state(float(t), frame_id, names, np.asarray(p), np.asarray(v),
+                            np.asarray(e)) for t, p, v, e in zip(times, position, velocity, effort)]
+    tmpl, dtype = _joint_state_layout(frame_id, names)
+    buf = bytearray(tmpl * rows)  # the constant bytes (strings, counts, padding) of every row
+    arr = np.frombuffer(buf, dtype=dtype)  # a writable view of the varying fields
+    n = np.maximum(np.rint(np.asarray(times, dtype=float) * 1e9), 0.0).astype(np.int64)
+    arr["sec"] = n // 1_000_000_000
+    arr["nanosec"] = n % 1_000_000_000
+    arr["position"] = position
+    arr["velocity"] = velocity
+    arr["effort"] = effort
+    L = dtype.itemsize
+    return [bytes(buf[i * L:(i + 1) * L]) for i in range(rows)]
+
+
+@functools.lru_cache(maxsize=64)
+def _multiarray_head(dims: tuple[tuple[str, int, int], ...], size: int, data_offset: int) -> bytes:
+    """The bytes of a Float64MultiArray up to its first double (layout, count, padding)."""
+    w = _Writer()
+    w.u32(len(dims))
+    for label, dim_size, stride in dims:
+        w.string(label)
+        w.u32(dim_size)
+        w.u32(stride)
+    w.u32(data_offset)
+    w.u32(size)
+    if size:
+        w.align(8)
+    return bytes(w.b)
+
+
+def float64_multiarray_columns(dims: Sequence[tuple[str, int, int]], first: np.ndarray,
+                               rest: np.ndarray) -> bytes:
+    """:func:`float64_multiarray` of the (n, 1 + c) rows ``[first | rest]``, filled in place.
+
+    The same bytes as ``float64_multiarray(dims, np.column_stack((first, rest)))``, with one
+    copy of the values into the message instead of three (a signal block is ~80 kB).
+    """
+    n, c = rest.shape
+    head = _multiarray_head(tuple(tuple(d) for d in dims), n * (c + 1), 0)
+    buf = bytearray(len(head) + 8 * n * (c + 1))
+    buf[:len(head)] = head
+    if n:
+        vals = np.frombuffer(buf, dtype="<f8", offset=len(head)).reshape(n, c + 1)
+        vals[:, 0] = first
+        vals[:, 1:] = rest
+    return bytes(buf)
 
 
 def float64_multiarray(dims: Sequence[tuple[str, int, int]], data: np.ndarray,

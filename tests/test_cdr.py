@@ -76,3 +76,39 @@ def test_signal_block_bytes_decode_to_the_block():
     assert got.names == blk.names and got.units == blk.units and got.dt == blk.dt
     got2 = msg_to_block(TS.deserialize_cdr(raw, "std_msgs/msg/Float64MultiArray"))
     np.testing.assert_array_equal(got2.y, blk.y)
+
+
+def test_joint_states_in_one_pass_equal_joint_state_row_by_row():
+    rng = np.random.default_rng(2)
+    for names in (["B"], ["B", "rotor_x", "gear_p"], ["ab", "c", "defg", "h", "ij", "k"]):
+        for frame in ("rotor_twin", "f"):
+            t = np.array([0.0, 1e-9, 0.02, 3.999999999, 1234.5678])
+            P, V, E = (rng.standard_normal((t.size, len(names))) for _ in range(3))
+            got = cdr.joint_states(t, frame, names, P, V, E)
+            assert got == [cdr.joint_state(float(ti), frame, names, p, v, e)
+                           for ti, p, v, e in zip(t, P, V, E)]
+    assert cdr.joint_states([0.5], "f", [], np.empty((1, 0)), np.empty((1, 0)),
+                            np.empty((1, 0))) == [cdr.joint_state(0.5, "f", [], np.empty(0),
+                                                                  np.empty(0), np.empty(0))]
+
+
+def test_signal_block_filled_in_place_equals_the_general_writer():
+    from rotor_twin_msgs_py.blocks import block_to_cdr
+
+    rng = np.random.default_rng(5)
+    for n, c in ((1, 1), (5, 3), (500, 13), (0, 2)):
+        names = tuple(f"ch{i}" * (i % 3 + 1) for i in range(c))
+        blk = SignalBlock(t=np.arange(1, n + 1) * 1e-4, y=rng.normal(size=(n, c)), names=names,
+                          units=("m",) * c, dt=1e-4)
+        expect = cdr.float64_multiarray(block_labels(blk), np.column_stack([blk.t, blk.y])
+                                        if n else np.empty((0, c + 1)))
+        assert block_to_cdr(blk) == expect
+
+
+def test_time_references_in_one_pass_equal_time_reference_one_by_one():
+    for frame in ("", "a", "rotor_twin"):
+        for source in ("", "pinion", "motor", "gear"):
+            t = [0.0, 1e-9, 0.0123456789, 3.999999999, 1234.5678]
+            assert cdr.time_references(t, source, frame) == [
+                cdr.time_reference(x, source, frame) for x in t]
+    assert cdr.time_references([], "x", "f") == []

@@ -84,33 +84,41 @@ class LeanWriter(Writer):
         chunk_size = self._Writer__chunk_size
         counts = st.channel_message_counts
         pack = MESSAGE_HEADER.pack
+        head = MESSAGE_HEADER.size
         n = 0
+        parts: list[Any] = []  # header, payload, header, ... of the open chunk, written at once
+        buf = cb.record_writer._buffer
+        offset = buf.tell()
+        indices = cb.message_indices
         for cid, lt, data, pt, seq in messages:
-            if st.message_count == 0:
-                st.message_start_time = lt
-            elif lt < st.message_start_time:
+            if st.message_count == 0 or lt < st.message_start_time:
                 st.message_start_time = lt
             if lt > st.message_end_time:
                 st.message_end_time = lt
             counts[cid] += 1
             st.message_count += 1
-            if cb.num_messages == 0:
-                cb.message_start_time = lt
-            elif lt < cb.message_start_time:
+            if cb.num_messages == 0 or lt < cb.message_start_time:
                 cb.message_start_time = lt
             if lt > cb.message_end_time:
                 cb.message_end_time = lt
-            buf = cb.record_writer._buffer
-            offset = buf.tell()
-            index = cb.message_indices.get(cid)
+            index = indices.get(cid)
             if index is None:
-                index = cb.message_indices[cid] = PackedMessageIndex(channel_id=cid, records=[])
+                index = indices[cid] = PackedMessageIndex(channel_id=cid, records=[])
             index.records.append((lt, offset))
             cb.num_messages += 1
-            buf.write(pack(_OP, _FIELDS + len(data), cid, seq, lt, pt))
-            buf.write(data)
+            size = len(data)
+            parts.append(pack(_OP, _FIELDS + size, cid, seq, lt, pt))
+            parts.append(data)
+            offset += head + size
             n += 1
-            if offset + MESSAGE_HEADER.size + len(data) > chunk_size:
+            if offset > chunk_size:
+                buf.writelines(parts)
+                parts.clear()
                 self._Writer__finalize_chunk()
                 cb = self._Writer__chunk_builder
+                buf = cb.record_writer._buffer
+                offset = buf.tell()
+                indices = cb.message_indices
+        if parts:
+            buf.writelines(parts)
         return n

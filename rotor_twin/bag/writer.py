@@ -501,7 +501,27 @@ class BagWriter:
         its keyphasor pulses are written in one call. Nothing of the batch is written if one of
         its messages is invalid (the error names it).
         """
-        return self._write_checked([(topic, ts, raw, ts) for topic, ts, raw in messages])
+        batch = messages if isinstance(messages, list) else list(messages)
+        with self._lock:
+            # fast path: registered topic names, int times in range, bytes payloads (what the
+            # simulator writes); anything else goes through the checks of _write_checked
+            topics = self._topics
+            records = []
+            names = []
+            ok = self._mcap is not None and self._error is None
+            for topic, ts, raw in batch if ok else ():
+                h = topics.get(topic) if type(topic) is str else None
+                if h is None or type(ts) is not int or not 0 <= ts < 1 << 64 \
+                        or type(raw) is not bytes:
+                    ok = False
+                    break
+                records.append((h.channel_id, ts, raw, ts, 0))
+                names.append(h.name)
+            if ok:
+                self._mcap.add_messages(records)
+                self._account(names, [r[1] for r in records])
+                return len(records)
+        return self._write_checked([(topic, ts, raw, ts) for topic, ts, raw in batch])
 
     def _write_checked(self, batch: list[tuple[Any, Any, Any, Any]]) -> int:
         records = []
@@ -529,25 +549,28 @@ class BagWriter:
             hs = [self._handle(t) for t in handles]
             self._mcap.add_messages([(h.channel_id, ts, raw, pub, 0)
                                      for h, (ts, raw, pub) in zip(hs, records)])
-            counts = self._counts
-            last = self._last_ts
-            start = self._start_ns
-            end = self._end_ns
-            for h, (ts, _, _) in zip(hs, records):
-                counts[h.name] += 1
-                if ts < last:
-                    self.out_of_order += 1
-                else:
-                    last = ts
-                if start is None or ts < start:
-                    start = ts
-                if ts > end:
-                    end = ts
-            self._last_ts, self._start_ns, self._end_ns = last, start, end
-            self._unflushed += len(records)
-            if time.monotonic() - self._last_flush >= self.flush_period_s:
-                self._flush_locked()
+            self._account([h.name for h in hs], [ts for ts, _, _ in records])
         return len(records)
+
+    def _account(self, names: list[str], times: list[int]) -> None:
+        """Counts, time range and order of messages just written; flush when one is due."""
+        counts = self._counts
+        for name in names:
+            counts[name] += 1
+        last = self._last_ts
+        for ts in times:
+            if ts < last:
+                self.out_of_order += 1
+            else:
+                last = ts
+        self._last_ts = last
+        if times:
+            lo = min(times)
+            self._start_ns = lo if self._start_ns is None else min(self._start_ns, lo)
+            self._end_ns = max(self._end_ns, max(times))
+        self._unflushed += len(times)
+        if time.monotonic() - self._last_flush >= self.flush_period_s:
+            self._flush_locked()
 
     def write_msg(self, topic: str | TopicHandle, timestamp_ns: int, msg: Any) -> None:
         """Serialize a rosbags message object (Jazzy type store) and :meth:`write` it."""
