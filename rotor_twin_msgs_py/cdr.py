@@ -67,9 +67,31 @@ def clock(t: float) -> bytes:
     return bytes(w.b)
 
 
+def _rows_from_template(tmpl: bytes, dtype: np.dtype, times: Sequence[float],
+                        stamps: Sequence[tuple[str, str]],
+                        values: Sequence[tuple[str, np.ndarray]] = ()) -> list[bytes]:
+    """One message per time: copies of ``tmpl`` with the varying fields filled in one pass.
+
+    ``dtype`` (packed, ``itemsize`` = the message length) names the fields: each ``(sec,
+    nanosec)`` pair of ``stamps`` gets the time (as :func:`ns`, split), each ``(name, array)``
+    of ``values`` its rows. The constant bytes (strings, counts, padding) stay the template's.
+    """
+    rows = len(times)
+    buf = bytearray(tmpl * rows)
+    arr = np.frombuffer(buf, dtype=dtype)  # a writable view of the varying fields
+    n = np.maximum(np.rint(np.asarray(times, dtype=float) * 1e9), 0.0).astype(np.int64)
+    for sec, nanosec in stamps:
+        arr[sec] = n // 1_000_000_000
+        arr[nanosec] = n % 1_000_000_000
+    for name, v in values:
+        arr[name] = v
+    L = dtype.itemsize
+    return [bytes(buf[i * L:(i + 1) * L]) for i in range(rows)]
+
+
 @functools.lru_cache(maxsize=256)
-def _time_reference_template(source: str, frame_id: str) -> tuple[struct.Struct, bytes, bytes, bytes]:
-    """A Struct that packs a whole TimeReference, and its three constant byte runs.
+def _time_reference_layout(source: str, frame_id: str) -> tuple[bytes, np.dtype]:
+    """The bytes of a TimeReference at t = 0 and a dtype of its two times.
 
     Layout: [encapsulation header] [stamp sec, nanosec] [frame_id, padding] [time_ref sec,
     nanosec] [source]; only the two times vary.
@@ -80,38 +102,26 @@ def _time_reference_template(source: str, frame_id: str) -> tuple[struct.Struct,
     off = len(w.b)
     w.time(0)
     w.string(source)
-    b = bytes(w.b)
-    st = struct.Struct(f"<4siI{off - 12}siI{len(b) - off - 8}s")
-    return st, b[:4], b[12:off], b[off + 8:]
+    dtype = np.dtype({"names": ["s0", "n0", "s1", "n1"], "formats": ["<i4", "<u4", "<i4", "<u4"],
+                      "offsets": [4, 8, off, off + 4], "itemsize": len(w.b)})
+    return bytes(w.b), dtype
 
 
 def time_reference(t: float, source: str, frame_id: str) -> bytes:
-    """``sensor_msgs/msg/TimeReference`` with header.stamp = time_ref = ``t``.
-
-    One per keyphasor event (hundreds per simulated second): the layout depends only on the
-    strings, so a cached Struct packs the constant parts and the two times in one call.
-    """
-    st, head, mid, tail = _time_reference_template(source, frame_id)
-    sec, nsec = divmod(ns(t), 1_000_000_000)
-    return st.pack(head, sec, nsec, mid, sec, nsec, tail)
+    """``sensor_msgs/msg/TimeReference`` with header.stamp = time_ref = ``t``."""
+    return time_references([t], source, frame_id)[0]
 
 
 def time_references(times: Sequence[float], source: str, frame_id: str) -> list[bytes]:
-    """:func:`time_reference` of each time in ``times`` (one source), in one vectorised pass."""
-    st, head, mid, tail = _time_reference_template(source, frame_id)
-    rows = len(times)
-    if rows == 0:
+    """:func:`time_reference` of each time in ``times`` (one source), in one vectorised pass.
+
+    One per keyphasor event (hundreds per simulated second): the layout depends only on the
+    strings, so a cached template gets the two time fields written in.
+    """
+    if len(times) == 0:
         return []
-    off = 12 + len(mid)  # byte offset of time_ref (after the header, the frame id, padding)
-    dtype = np.dtype({"names": ["s0", "n0", "s1", "n1"], "formats": ["<i4", "<u4", "<i4", "<u4"],
-                      "offsets": [4, 8, off, off + 4], "itemsize": st.size})
-    buf = bytearray(st.pack(head, 0, 0, mid, 0, 0, tail) * rows)
-    arr = np.frombuffer(buf, dtype=dtype)
-    n = np.maximum(np.rint(np.asarray(times, dtype=float) * 1e9), 0.0).astype(np.int64)
-    arr["s0"] = arr["s1"] = n // 1_000_000_000
-    arr["n0"] = arr["n1"] = n % 1_000_000_000
-    L = st.size
-    return [bytes(buf[i * L:(i + 1) * L]) for i in range(rows)]
+    tmpl, dtype = _time_reference_layout(source, frame_id)
+    return _rows_from_template(tmpl, dtype, times, (("s0", "n0"), ("s1", "n1")))
 
 
 def joint_state(t: float, frame_id: str, names: Sequence[str], position: np.ndarray,
@@ -164,16 +174,9 @@ def joint_states(times: Sequence[float], frame_id: str, names: Sequence[str],
         return [joint_state(float(t), frame_id, names, np.asarray(p), np.asarray(v),
                             np.asarray(e)) for t, p, v, e in zip(times, position, velocity, effort)]
     tmpl, dtype = _joint_state_layout(frame_id, names)
-    buf = bytearray(tmpl * rows)  # the constant bytes (strings, counts, padding) of every row
-    arr = np.frombuffer(buf, dtype=dtype)  # a writable view of the varying fields
-    n = np.maximum(np.rint(np.asarray(times, dtype=float) * 1e9), 0.0).astype(np.int64)
-    arr["sec"] = n // 1_000_000_000
-    arr["nanosec"] = n % 1_000_000_000
-    arr["position"] = position
-    arr["velocity"] = velocity
-    arr["effort"] = effort
-    L = dtype.itemsize
-    return [bytes(buf[i * L:(i + 1) * L]) for i in range(rows)]
+    return _rows_from_template(tmpl, dtype, times, (("sec", "nanosec"),),
+                               (("position", position), ("velocity", velocity),
+                                ("effort", effort)))
 
 
 @functools.lru_cache(maxsize=64)
@@ -213,12 +216,5 @@ def float64_multiarray_columns(dims: Sequence[tuple[str, int, int]], first: np.n
 def float64_multiarray(dims: Sequence[tuple[str, int, int]], data: np.ndarray,
                        data_offset: int = 0) -> bytes:
     """``std_msgs/msg/Float64MultiArray`` with layout ``dims`` = [(label, size, stride)]."""
-    w = _Writer()
-    w.u32(len(dims))
-    for label, size, stride in dims:
-        w.string(label)
-        w.u32(size)
-        w.u32(stride)
-    w.u32(data_offset)
-    w.f64_seq(np.ravel(data))
-    return bytes(w.b)
+    flat = np.ascontiguousarray(np.ravel(data), dtype="<f8")
+    return _multiarray_head(tuple(tuple(d) for d in dims), flat.size, data_offset) + flat.tobytes()

@@ -25,8 +25,17 @@ def test_clock_and_time_reference():
     assert r.source == "rotor" and r.time_ref.nanosec == 250000000
 
 
+def _time_reference_by_fields(t, source, frame):
+    """A TimeReference written field by field by the general CDR writer (zero padding)."""
+    w = cdr._Writer()
+    w.header(cdr.ns(t), frame)
+    w.time(cdr.ns(t))
+    w.string(source)
+    return bytes(w.b)
+
+
 def test_time_reference_template_equals_the_general_writer_for_every_string_alignment():
-    # the one-call Struct template vs the field-by-field writer (zero padding), and rclpy
+    # the cached template vs the field-by-field writer (zero padding), and rclpy
     # decodes it (rclpy's own bytes differ only in the padding, which it leaves unset)
     from rclpy.serialization import serialize_message
     from sensor_msgs.msg import TimeReference
@@ -34,12 +43,8 @@ def test_time_reference_template_equals_the_general_writer_for_every_string_alig
     for frame in ("", "a", "ab", "abc", "rotor_twin"):
         for source in ("", "x", "pinion", "motor"):
             for t in (0.0, 1e-9, 3.999999999, 1234.5678):
-                w = cdr._Writer()
-                w.header(cdr.ns(t), frame)
-                w.time(cdr.ns(t))
-                w.string(source)
                 raw = cdr.time_reference(t, source, frame)
-                assert raw == bytes(w.b)
+                assert raw == _time_reference_by_fields(t, source, frame)
                 m = deserialize_message(raw, TimeReference)
                 assert (m.header.frame_id, m.source) == (frame, source)
                 n = m.time_ref.sec * 10**9 + m.time_ref.nanosec
@@ -105,10 +110,10 @@ def test_signal_block_filled_in_place_equals_the_general_writer():
         assert block_to_cdr(blk) == expect
 
 
-def test_time_references_in_one_pass_equal_time_reference_one_by_one():
+def test_time_references_in_one_pass_equal_the_general_writer_row_by_row():
     for frame in ("", "a", "rotor_twin"):
         for source in ("", "pinion", "motor", "gear"):
             t = [0.0, 1e-9, 0.0123456789, 3.999999999, 1234.5678]
             assert cdr.time_references(t, source, frame) == [
-                cdr.time_reference(x, source, frame) for x in t]
+                _time_reference_by_fields(x, source, frame) for x in t]
     assert cdr.time_references([], "x", "f") == []
