@@ -138,9 +138,10 @@ class Simulation:
         else:
             self.state = self.model.initial_state().astype(float)
         self.t = -sim.settle_time
-        self._angle_idx = [(s.name, self.model.channel_index(s.angle_channel))
-                           for s in self.model.shafts if s.events]
-        self._angle_cols = np.array([j for _, j in self._angle_idx], dtype=np.int64)
+        keyed = [s for s in self.model.shafts if s.events]  # shafts with a keyphasor
+        self._angle_names = [s.name for s in keyed]
+        self._angle_cols = np.array([self.model.channel_index(s.angle_channel) for s in keyed],
+                                    dtype=np.int64)
         self._last: tuple[float, np.ndarray] | None = None
         self.samples_out = 0
 
@@ -196,10 +197,10 @@ class Simulation:
         events: list[tuple[str, float]] = []
         if self._last is not None:
             t_prev, y_prev = self._last
-            if self._angle_idx:
+            if self._angle_names:
                 cols = self._angle_cols
                 te, which = keyphasor_events_all(t_prev, y_prev[cols], t, y[:, cols])
-                names = [name for name, _ in self._angle_idx]
+                names = self._angle_names
                 events = [(names[w], te_) for w, te_ in zip(which.tolist(), te.tolist())]
         self._last = (float(t[-1]), y[-1].copy())
         self.samples_out += len(t)

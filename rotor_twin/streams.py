@@ -96,11 +96,13 @@ class StreamEncoder:
                 t=blk.t, y=blk.y, names=self.names, units=self.units, dt=self.sim.dt))),
         ]
         if blk.events:
+            by_shaft: dict[str, list[int]] = {}  # one vectorised encoding per shaft
+            for i, (shaft, _) in enumerate(blk.events):
+                by_shaft.setdefault(shaft, []).append(i)
             raws: list[bytes] = [b""] * len(blk.events)
-            for shaft in {s for s, _ in blk.events}:  # one vectorised encoding per shaft
-                idx = [i for i, (s, _) in enumerate(blk.events) if s == shaft]
-                for i, raw in zip(idx, cdr.time_references([blk.events[i][1] for i in idx],
-                                                           shaft, T.FRAME_ID)):
+            for shaft, idx in by_shaft.items():
+                times = [blk.events[i][1] for i in idx]
+                for i, raw in zip(idx, cdr.time_references(times, shaft, T.FRAME_ID)):
                     raws[i] = raw
             out += [(T.KEYPHASOR.name, te, raw) for (_, te), raw in zip(blk.events, raws)]
         if self.decimate and self.joints:
