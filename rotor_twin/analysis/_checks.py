@@ -27,17 +27,13 @@ def _check_positive(value, name: str) -> float:
     return v
 
 
-
 @njit(cache=True)
 def _finite_and_increasing(t):  # pragma: no cover
-    """(np.all(np.isfinite(t)), np.all(np.diff(t) > 0)) of a 1-D float array in one pass."""
+    """(np.all(np.isfinite(t)), np.all(np.diff(t) > 0)) of a 1-D float array, no temporaries."""
     for i in range(t.size):
         if not math.isfinite(t[i]):
             return False, False
-    for i in range(t.size - 1):
-        if not (t[i + 1] - t[i] > 0):
-            return True, False
-    return True, True
+    return True, _strictly_increasing(t)
 
 
 @njit(cache=True)

@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 from scipy.spatial import cKDTree
 
-from rotor_twin.analysis._checks import _check_int
+from rotor_twin.analysis._checks import _all_finite_2d, _check_int
 from rotor_twin.analysis.errors import AnalysisInputError
 
 __all__ = ["theiler_nearest_neighbors"]
@@ -68,7 +68,7 @@ def theiler_nearest_neighbors(points: np.ndarray, theiler: int,
     rest = np.arange(q.size)
     md = float(min_distance)
     if (q.size and M >= 2 and 1 <= m <= _KD_MAX_DIM and math.isfinite(md)
-            and int(q.min()) >= 0 and int(q.max()) < M and np.all(np.isfinite(pts))):
+            and int(q.min()) >= 0 and int(q.max()) < M and _all_finite_2d(pts)):
         P = np.ascontiguousarray(pts)
         kd = _kd_build(P, _KD_LEAFSIZE)
         nn, dist, settled = _kd_theiler_nearest(P, *kd, q, theiler, md, 50 * q.size + 10_000)

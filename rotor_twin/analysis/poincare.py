@@ -103,7 +103,6 @@ def _finite_and_increasing(t: np.ndarray, x: np.ndarray) -> tuple[bool, bool]:
     return finite_t and _all_finite_2d(x), increasing
 
 
-
 def _reference_scale(x: np.ndarray) -> float:
     """RMS distance of the samples x (n, d) to their mean: sqrt(sum of the column variances)."""
     n, d = x.shape

@@ -27,19 +27,17 @@ stationary record); with no usable evidence the answer is ``insufficient_data``.
 from __future__ import annotations
 
 import enum
-import functools
 from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
-from scipy import stats
 
 from ._results import ResultMixin
 from .combinations import label_combinations
 from .errors import InsufficientDataError, require
 from .poincare import SectionClassification, classify_section, stroboscopic_section
-from .spectrum import (AmplitudeSpectrum, SpectralPeaks, _kernel_envelope, amplitude_spectrum,
-                       find_peaks)
+from .spectrum import (AmplitudeSpectrum, SpectralPeaks, _chi2_median, _kernel_envelope,
+                       amplitude_spectrum, find_peaks)
 
 __all__ = [
     "Regime",
@@ -115,12 +113,6 @@ def _explained_all(f: np.ndarray, f0s: np.ndarray, tol: np.ndarray, snr: np.ndar
         worst = float(snr[~ok].max()) if not ok.all() else -np.inf
         out.append((float(lp[ok].sum() / line_power), worst))
     return out
-
-
-@functools.lru_cache(maxsize=64)
-def _chi2_median(dof: float) -> float:
-    """stats.chi2.median(dof), cached (the same dof at every update of a pipeline)."""
-    return stats.chi2.median(dof)
 
 
 def line_structure(spectrum: AmplitudeSpectrum, peaks: SpectralPeaks | None = None, *,

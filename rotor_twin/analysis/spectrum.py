@@ -446,8 +446,14 @@ class SpectralPeaks(ResultMixin):
 
 
 @functools.lru_cache(maxsize=64)
+def _chi2_median(dof: float) -> float:
+    """stats.chi2.median(dof), cached (the same dof at every update of a pipeline)."""
+    return stats.chi2.median(dof)
+
+
+@functools.lru_cache(maxsize=64)
 def _chi2_mean_over_median(dof: float) -> float:
-    return dof / stats.chi2.median(dof)
+    return dof / _chi2_median(dof)
 
 
 @functools.lru_cache(maxsize=256)
