@@ -22,10 +22,10 @@ throttles the simulator), and transport only (simulator without the model Lyapun
 the latency is that of the processing rather than of a queue. CPU seconds of the children and of this
 process are printed beside. With the diagnostics node, the simulator is started once this
 subscriber has matched the node's ``/diagnostics`` writer (volatile QoS: an update published
-before the match would not reach it), as a user's tool that is up before the run. Target: >= 200,000 samples/s without loss; with the diagnostics node
-it is judged on the slower of delivery to the subscriber and analysis by the diagnostics node
-(simulated time between its first and last update over their arrival times), with every update
-received.
+before the match would not reach it), as a user's tool that is up before the run.
+Target: >= 200,000 samples/s without loss; with the diagnostics node it is judged on the
+slower of delivery to the subscriber and analysis by the diagnostics node (simulated time
+between its first and last update over their arrival times), with every update received.
 """
 from __future__ import annotations
 
