@@ -37,15 +37,23 @@ class SimulateResult:
 
 def simulate_to_bag(scenario: Scenario, out: str | Path, duration: float | None = None, *,
                     with_diagnostics: bool = False, progress: bool = False,
-                    compression: str = "none") -> SimulateResult:
-    """Simulate ``scenario`` into a new bag at ``out`` (no DDS); diverging raises DivergenceError."""
+                    compression: str = "none", ahead_blocks: int = 2) -> SimulateResult:
+    """Simulate ``scenario`` into a new bag at ``out`` (no DDS); diverging raises DivergenceError.
+
+    The model computes up to ``ahead_blocks`` blocks ahead in a second thread while this one
+    encodes and writes (:mod:`rotor_twin.ahead`; the block kernels release the GIL); 0 runs
+    both in this thread. The bag's messages are the same either way.
+    """
     import time
+    from contextlib import closing
 
     from rclpy.serialization import serialize_message  # for the (rare) scenario and diagnostics
 
+    from rotor_twin.ahead import ahead
     from rotor_twin.bag.writer import BagWriter
     from rotor_twin.simulation import Simulation
     from rotor_twin.streams import StreamEncoder, stamp
+    from rotor_twin_msgs_py.blocks import SignalBlock
 
     sim = Simulation(scenario)
     enc = StreamEncoder(scenario, sim)
@@ -65,12 +73,12 @@ def simulate_to_bag(scenario: Scenario, out: str | Path, duration: float | None 
         sim.settle()
         from rotor_twin.progress import bar
 
-        with bar(total=dur, unit="sim s", enabled=progress) as pbar:
-            for blk in sim.blocks(dur):
+        blocks = ahead(sim.blocks(dur), ahead_blocks) if ahead_blocks else sim.blocks(dur)
+        # closing: on an error in this loop the model thread is stopped before the bag closes
+        with bar(total=dur, unit="sim s", enabled=progress) as pbar, closing(blocks):
+            for blk in blocks:
                 bag.write_many([(topic, _ns(t), raw) for topic, t, raw in enc.block_msgs(blk)])
                 if pipe is not None:
-                    from rotor_twin_msgs_py.blocks import SignalBlock
-
                     sb = SignalBlock(t=blk.t, y=blk.y, names=enc.names, units=enc.units, dt=sim.dt)
                     for upd in pipe.feed(sb):
                         bag.write(T.DIAGNOSTICS.name, _ns(upd.t), serialize_message(

@@ -114,7 +114,7 @@ def _speed(t, t0, T, s0, s1, ramp):  # pragma: no cover
     return s0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def gc_rk4_block(y, t0, dt, n_samples, h_max, p, s0, s1, Y, bound, capped):  # pragma: no cover
     """Integrate ``n_samples`` outputs of spacing ``dt`` with RK4 steps ``min(h_max, h_cap)``.
 

@@ -682,7 +682,7 @@ def _gp_row(Y, i, st, s, S, C, p):  # pragma: no cover
     Y[i, 18] = s * wn
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def gp_rkb5_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y, rotate=True):  # pragma: no cover
     """Event-locating RKB5 block of this model: the results of ``rkb5_event_block`` (locate).
 

@@ -580,7 +580,7 @@ def _mhd_store(y, x, yy, u, v, zx, zy, th, thf, rigid, na):  # pragma: no cover
     y[na + 1] = thf
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def mhd_rk4_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y):  # pragma: no cover
     """RK4 block of this model with scalar state: the contract and, to round-off, the results
     of ``rk4_block(mhd_rhs, mhd_out, ...)``.

@@ -356,7 +356,7 @@ def _out7(p, r, s, y, tab, row):  # pragma: no cover
     row[19] = p[P_KTGD] * tg + p[P_CTGD] * tgd
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def chain_block(y, r, t0, dt, n_samples, substeps, p, s0, s1, Y, bound, nbound,
                 max_events):  # pragma: no cover
     """Chain variant of ``switched_block(chain_rhs, chain_guards[_gte], chain_out, ...)``.
@@ -508,7 +508,7 @@ def _out3(p, r, s, y, tab, row):  # pragma: no cover
     row[11] = s * w / Ng - p[P_MUG] * b * w * y[1] / p[P_ARG]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def sdof_block(y, r, t0, dt, n_samples, substeps, p, s0, s1, Y, bound, nbound,
                max_events):  # pragma: no cover
     """SDOF variant of ``switched_block(sdof_rhs, sdof_guards[_gte], sdof_out, ...)`` (see :func:`chain_block`)."""

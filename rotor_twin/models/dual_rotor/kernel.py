@@ -289,7 +289,7 @@ def _speed(t: float, t0: float, T: float, s0: float, s1: float) -> float:  # pra
     return s0 + (s1 - s0) * (t - t0) / T
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def dr_block(y, t0, dt, n_samples, substeps, s0, s1, acc, sc, CT, GLT, GHT, M0, Tm, ball, Rt,
              i_q_end, i_v_begin, perm, Y, tY, bound, i_d, d_max, first_big):  # pragma: no cover
     """RK4 block of the reduced dual rotor with the contract of ``rk4_block``.
