@@ -12,9 +12,10 @@ scenario (``config/default.yaml`` for the gear-coupling rotor, else the model's 
 3. **end to end**: ``rotor_twin.offline.simulate_to_bag`` at 10 kHz into a new MCAP bag,
    without the diagnostics (``rotor-twin simulate``) and with them (``rotor-twin simulate
    --diagnostics``: the pipeline runs and its statuses are recorded; the best of 3 runs without,
-   one with), from the settled state
-   (settle time 0, so that only output seconds are counted); the CLI's own wall figure (after
-   the model is built) is used;
+   one with), from the settled state (settle time 0, so that only output seconds are counted);
+   the CLI's own wall figure (after the model is built) is used. Beside the default (the model
+   up to two blocks ahead in a second thread) the one-thread path (``ahead_blocks=0``), runs
+   interleaved, and their ratio;
 4. **kernel vs solve_ivp**: from the same settled state, a fixed simulated span integrated by
    ``model.advance`` (compiled) and by ``scipy.integrate.solve_ivp`` (RK45, rtol 1e-6, atol
    1e-8 of each state's size) on the model's pure-numpy ``rhs_numpy``. Printed: RHS evaluations
@@ -129,7 +130,7 @@ def breakdown(sc, out: Path, duration: float) -> dict[str, float]:
     (``StreamEncoder.block_msgs``: the messages, CDR-encoded), ``write`` (the bag writer),
     ``diagnostics`` (``DiagnosticsPipeline.feed`` and writing its statuses), ``close`` (the
     bag's summary). Same calls, same order, as ``rotor_twin.offline.simulate_to_bag`` with
-    ``with_diagnostics=True``.
+    ``with_diagnostics=True, ahead_blocks=0`` (one thread, so that the stages add up).
     """
     from rclpy.serialization import serialize_message
 
@@ -243,33 +244,46 @@ def bench_model(ctx: Context, name: str) -> None:
     simulate_to_bag(sc10, warm, 0.5 * dg.window + 1.05 * dg.update_period)
     shutil.rmtree(warm, ignore_errors=True)
     e2e = {}
-    for diag in (False, True):
-        # best of 3 runs (1 with diagnostics): a 20 s run takes a fraction of a second of wall
-        # time, and the shared machine's hiccups move a single run by up to 1.5x
-        best = None
-        for rep in range(1 if diag else 3):
-            out = ctx.scratch / f"{name}_e2e_{int(diag)}_{rep}"
-            t = timed(lambda: simulate_to_bag(sc10, out, Te, with_diagnostics=diag))
-            if best is None or t.value.wall_s < best[0].value.wall_s:
-                best = (t, out)
+    # (diagnostics, blocks computed ahead in the model thread): the default of `rotor-twin
+    # simulate` (2 ahead) and the one-thread path (0) side by side, runs interleaved; best of
+    # 3 (1 with diagnostics): a 20 s run takes a fraction of a second of wall time, and the
+    # shared machine's hiccups move a single run by up to 1.5x
+    variants = [(False, 2), (False, 0), (True, 2)]
+    best: dict[tuple[bool, int], tuple] = {}
+    for rep in range(3):
+        for diag, ahead in variants:
+            if diag and rep:
+                continue
+            out = ctx.scratch / f"{name}_e2e_{int(diag)}_{ahead}_{rep}"
+            t = timed(lambda: simulate_to_bag(sc10, out, Te, with_diagnostics=diag,
+                                              ahead_blocks=ahead))
+            key = (diag, ahead)
+            if key not in best or t.value.wall_s < best[key][0].value.wall_s:
+                if key in best:
+                    shutil.rmtree(best[key][1], ignore_errors=True)
+                best[key] = (t, out)
             else:
                 shutil.rmtree(out, ignore_errors=True)
-        t, out = best
+    for diag, ahead in variants:
+        t, out = best[(diag, ahead)]
         res = t.value
         build = t.wall - res.wall_s
         cpu_run = max(t.cpu - build, 1e-9)  # model construction is single-threaded CPU
-        e2e[diag] = Te / res.wall_s
-        label = "simulate_to_bag, diagnostics on" if diag else "simulate_to_bag, no diagnostics"
-        ctx.figure(f"{name}: {label}", e2e[diag], "x real time",
+        e2e[(diag, ahead)] = Te / res.wall_s
+        label = ("simulate_to_bag, diagnostics on" if diag else "simulate_to_bag, no diagnostics"
+                 ) + ("" if ahead else ", one thread (ahead_blocks=0)")
+        ctx.figure(f"{name}: {label}", e2e[(diag, ahead)], "x real time",
                    f"{Te:g} s at 10 kHz, {res.samples:,} samples, {res.messages:,} messages, "
                    f"{_bag_size(out) / 1e6:.1f} MB bag, {res.wall_s:.2f} s wall"
                    + (f" (+{build:.2f} s to build the model)" if build > 0.2 else ""),
                    cpu=f"{fmt(Te / cpu_run)}× per CPU s")
         shutil.rmtree(out, ignore_errors=True)
+    ctx.ratio(f"{name}: simulate_to_bag, model thread vs one thread", e2e[(False, 2)]
+              / e2e[(False, 0)], "wall time, best of 3 each, the same messages")
     goal = 5.0 if name == "dual_rotor" else 50.0
     # the issue's target is `rotor-twin simulate` into a bag; with --diagnostics the pipeline's
     # updates (one per update_period of simulated time) come on top and are a figure only
-    ok = ctx.target(f"{name}: simulate_to_bag, no diagnostics", e2e[False], goal)
+    ok = ctx.target(f"{name}: simulate_to_bag, no diagnostics", e2e[(False, 2)], goal)
     out = ctx.scratch / f"{name}_breakdown"
     acc = breakdown(sc10, out, Te)
     shutil.rmtree(out, ignore_errors=True)

@@ -145,6 +145,31 @@ def test_recorder_killed_mid_run_leaves_a_readable_bag_losing_at_most_a_second(t
     assert t[0] == pytest.approx(t[1] - t[0], rel=1e-6)  # from the very first sample on
 
 
+def test_simulate_interrupted_leaves_a_complete_bag_of_what_it_simulated(tmp_path):
+    """Ctrl-C during ``rotor-twin simulate`` (the model running ahead in its second thread)."""
+    from rotor_twin.bag.reader import read_messages
+    from rotor_twin_msgs_py.blocks import msg_to_block
+
+    out = tmp_path / "int"
+    proc = subprocess.Popen([sys.executable, "-m", "rotor_twin", "simulate", str(SCEN),
+                             "--duration", "100000", "-o", str(out)], stdin=subprocess.DEVNULL,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline:  # until some chunks are on disk
+        if sum(f.stat().st_size for f in out.glob("*.mcap")) > 2_000_000:
+            break
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    stream = read_messages(out, ["/rotor_twin/signals"])
+    t = np.concatenate([msg_to_block(m.decoded).t for m in stream])
+    assert stream.report.finished and stream.report.complete, stream.report.summary()
+    assert t[0] == pytest.approx(1 / 2000.0) and t.size > 4000  # from the first sample on; > 2 s
+    np.testing.assert_allclose(np.diff(t), 1 / 2000.0, rtol=1e-6)  # no hole
+
+
 def test_foreign_sqlite3_bag_from_another_writer_is_analysed(tmp_path):
     """A rosbag2 sqlite3 bag written by another tool (rosbags' own writer), no scenario topic."""
     from rosbags.rosbag2 import StoragePlugin, Writer
