@@ -245,11 +245,11 @@ def bench_model(ctx: Context, name: str) -> None:
     shutil.rmtree(warm, ignore_errors=True)
     e2e = {}
     # (diagnostics, blocks computed ahead in the model thread): the default of `rotor-twin
-    # simulate` (2 ahead) and the one-thread path (0) side by side, runs interleaved; best of
-    # 3 (1 with diagnostics): a 20 s run takes a fraction of a second of wall time, and the
-    # shared machine's hiccups move a single run by up to 1.5x
-    variants = [(False, 2), (False, 0), (True, 2)]
-    best: dict[tuple[bool, int], tuple] = {}
+    # simulate` (None: 2 ahead on more than one CPU) and the one-thread path (0) side by side,
+    # runs interleaved; best of 3 (1 with diagnostics): a 20 s run takes a fraction of a second
+    # of wall time, and the shared machine's hiccups move a single run by up to 1.5x
+    variants = [(False, None), (False, 0), (True, None)]
+    best: dict[tuple[bool, int | None], tuple] = {}
     for rep in range(3):
         for diag, ahead in variants:
             if diag and rep:
@@ -271,19 +271,19 @@ def bench_model(ctx: Context, name: str) -> None:
         cpu_run = max(t.cpu - build, 1e-9)  # model construction is single-threaded CPU
         e2e[(diag, ahead)] = Te / res.wall_s
         label = ("simulate_to_bag, diagnostics on" if diag else "simulate_to_bag, no diagnostics"
-                 ) + ("" if ahead else ", one thread (ahead_blocks=0)")
+                 ) + ("" if ahead is None else ", one thread (ahead_blocks=0)")
         ctx.figure(f"{name}: {label}", e2e[(diag, ahead)], "x real time",
                    f"{Te:g} s at 10 kHz, {res.samples:,} samples, {res.messages:,} messages, "
                    f"{_bag_size(out) / 1e6:.1f} MB bag, {res.wall_s:.2f} s wall"
                    + (f" (+{build:.2f} s to build the model)" if build > 0.2 else ""),
                    cpu=f"{fmt(Te / cpu_run)}× per CPU s")
         shutil.rmtree(out, ignore_errors=True)
-    ctx.ratio(f"{name}: simulate_to_bag, model thread vs one thread", e2e[(False, 2)]
+    ctx.ratio(f"{name}: simulate_to_bag, model thread vs one thread", e2e[(False, None)]
               / e2e[(False, 0)], "wall time, best of 3 each, the same messages")
     goal = 5.0 if name == "dual_rotor" else 50.0
     # the target is `rotor-twin simulate` into a bag; with --diagnostics the pipeline's
     # updates (one per update_period of simulated time) come on top and are a figure only
-    ok = ctx.target(f"{name}: simulate_to_bag, no diagnostics", e2e[(False, 2)], goal)
+    ok = ctx.target(f"{name}: simulate_to_bag, no diagnostics", e2e[(False, None)], goal)
     out = ctx.scratch / f"{name}_breakdown"
     acc = breakdown(sc10, out, Te)
     shutil.rmtree(out, ignore_errors=True)

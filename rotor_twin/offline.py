@@ -9,6 +9,7 @@ the same as live and on replay.
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -37,12 +38,13 @@ class SimulateResult:
 
 def simulate_to_bag(scenario: Scenario, out: str | Path, duration: float | None = None, *,
                     with_diagnostics: bool = False, progress: bool = False,
-                    compression: str = "none", ahead_blocks: int = 2) -> SimulateResult:
+                    compression: str = "none", ahead_blocks: int | None = None) -> SimulateResult:
     """Simulate ``scenario`` into a new bag at ``out`` (no DDS); diverging raises DivergenceError.
 
     The model computes up to ``ahead_blocks`` blocks ahead in a second thread while this one
     encodes and writes (:mod:`rotor_twin.ahead`; the block kernels release the GIL); 0 runs
-    both in this thread. The bag's messages are the same either way.
+    both in this thread; None (default): 2 when this process may run on more than one CPU,
+    else 0. The bag's messages are the same either way.
     """
     import time
     from contextlib import closing
@@ -73,6 +75,8 @@ def simulate_to_bag(scenario: Scenario, out: str | Path, duration: float | None 
         sim.settle()
         from rotor_twin.progress import bar
 
+        if ahead_blocks is None:
+            ahead_blocks = 2 if len(os.sched_getaffinity(0)) > 1 else 0
         blocks = ahead(sim.blocks(dur), ahead_blocks) if ahead_blocks else sim.blocks(dur)
         # closing: on an error in this loop the model thread is stopped before the bag closes
         with bar(total=dur, unit="sim s", enabled=progress) as pbar, closing(blocks):
