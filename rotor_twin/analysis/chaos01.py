@@ -209,13 +209,16 @@ def _kc_block(phi: np.ndarray, c: np.ndarray, n_cut: int, nfft: int) -> np.ndarr
     M = tot / (N - n)[None, :]
     Ephi = phi.mean()
     num, den = _oscillatory_term(c.tobytes(), int(n_cut))
-    V = Ephi ** 2 * num / den
-    D = M - V
+    return _correlation_with_n(M - Ephi ** 2 * num / den, n)
+
+
+def _correlation_with_n(D: np.ndarray, n: np.ndarray) -> np.ndarray:
+    """K_c: the correlation of each row of the modified MSD ``D`` (rows: c) with ``n``."""
     xi = n - n.mean()
     Dc = D - D.mean(axis=1, keepdims=True)
-    num_k = Dc @ xi
-    den_k = np.sqrt(np.sum(Dc ** 2, axis=1) * np.sum(xi ** 2))
-    return np.where(den_k > 0, num_k / np.where(den_k > 0, den_k, 1.0), 0.0)
+    num = Dc @ xi
+    den = np.sqrt(np.sum(Dc ** 2, axis=1) * np.sum(xi ** 2))
+    return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
 
 
 def _kc_reference(phi: np.ndarray, c: np.ndarray, n_cut: int) -> np.ndarray:
@@ -235,9 +238,4 @@ def _kc_reference(phi: np.ndarray, c: np.ndarray, n_cut: int) -> np.ndarray:
     M = tot / (N - n)[None, :]
     Ephi = phi.mean()
     V = Ephi ** 2 * (1.0 - np.cos(np.outer(c, n))) / (1.0 - np.cos(c))[:, None]
-    D = M - V
-    xi = n - n.mean()
-    Dc = D - D.mean(axis=1, keepdims=True)
-    num = Dc @ xi
-    den = np.sqrt(np.sum(Dc ** 2, axis=1) * np.sum(xi ** 2))
-    return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+    return _correlation_with_n(M - V, n)

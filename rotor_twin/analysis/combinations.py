@@ -180,6 +180,33 @@ def _checked_inputs(peaks, bases, base_uncertainty, max_order, half_integer, tol
     return f, a, u, df, onesided, names, fb, sb
 
 
+def _line_label(fi: float, ai: float, cands: tuple[CombinationCandidate, ...] | None,
+                kind: str | None) -> CombinationLabel:
+    """The label of one line from its candidates: none -> unexplained, several -> ambiguous,
+    one -> that one, of ``kind``."""
+    if not cands:
+        return CombinationLabel(frequency=float(fi), amplitude=float(ai), kind="unexplained",
+                                label=None, coefficients=None, candidates=())
+    if len(cands) > 1:
+        return CombinationLabel(frequency=float(fi), amplitude=float(ai), kind="ambiguous",
+                                label=" | ".join(c.label for c in cands), coefficients=None,
+                                candidates=cands)
+    return CombinationLabel(frequency=float(fi), amplitude=float(ai), kind=kind,
+                            label=cands[0].label, coefficients=cands[0].coefficients,
+                            candidates=cands)
+
+
+def _labels_result(labels: list[CombinationLabel], names: list[str], fb: np.ndarray,
+                   sb: np.ndarray, max_order, half_integer, tolerance_bins, ambiguity_margin,
+                   df: float) -> CombinationLabels:
+    """The :class:`CombinationLabels` of ``labels`` with the settings that made them."""
+    return CombinationLabels(labels=tuple(labels), bases=dict(zip(names, fb.tolist())),
+                             base_uncertainty=dict(zip(names, sb.tolist())),
+                             max_order=int(max_order), half_integer=bool(half_integer),
+                             tolerance_bins=float(tolerance_bins),
+                             ambiguity_margin=float(ambiguity_margin), resolution=df)
+
+
 def label_combinations(peaks: SpectralPeaks | Sequence[float], bases: Mapping[str, float], *,
                        base_uncertainty: Mapping[str, float] | float = 0.0, max_order: int = 6,
                        half_integer: bool = False, tolerance_bins: float = 0.5,
@@ -234,9 +261,7 @@ def label_combinations(peaks: SpectralPeaks | Sequence[float], bases: Mapping[st
         if hit.size:
             best = float(np.min(cx[hit]))
         if hit.size == 0 or best > max_order + 1e-9:
-            labels.append(CombinationLabel(frequency=float(fi), amplitude=float(ai),
-                                           kind="unexplained", label=None, coefficients=None,
-                                           candidates=()))
+            labels.append(_line_label(fi, ai, None, None))
             continue
         err, tol = err_all[i], tol_all[i]
         near = hit[cx[hit] <= best + ambiguity_margin + 1e-9]
@@ -247,29 +272,18 @@ def label_combinations(peaks: SpectralPeaks | Sequence[float], bases: Mapping[st
                                            predicted_frequency=float(pred[j]),
                                            error_hz=float(err[j]), tolerance_hz=float(tol[j]),
                                            complexity=float(cx[j])) for j in near)
-        if len(cands) > 1:
-            labels.append(CombinationLabel(frequency=float(fi), amplitude=float(ai),
-                                           kind="ambiguous",
-                                           label=" | ".join(c.label for c in cands),
-                                           coefficients=None, candidates=cands))
-        else:
-            labels.append(CombinationLabel(frequency=float(fi), amplitude=float(ai),
-                                           kind=_kind_row(coef_rows[sel[near[0]]]),
-                                           label=cands[0].label,
-                                           coefficients=cands[0].coefficients, candidates=cands))
-    return CombinationLabels(labels=tuple(labels), bases=dict(zip(names, fb.tolist())),
-                             base_uncertainty=dict(zip(names, sb.tolist())),
-                             max_order=int(max_order), half_integer=bool(half_integer),
-                             tolerance_bins=float(tolerance_bins),
-                             ambiguity_margin=float(ambiguity_margin), resolution=df)
+        labels.append(_line_label(fi, ai, cands, _kind_row(coef_rows[sel[near[0]]])
+                                  if len(cands) == 1 else None))
+    return _labels_result(labels, names, fb, sb, max_order, half_integer, tolerance_bins,
+                          ambiguity_margin, df)
 
 
-
-def _label_combinations_reference(peaks: SpectralPeaks | Sequence[float], bases: Mapping[str, float], *,
-                       base_uncertainty: Mapping[str, float] | float = 0.0, max_order: int = 6,
-                       half_integer: bool = False, tolerance_bins: float = 0.5,
-                       ambiguity_margin: float = 1.0, resolution: float | None = None
-                       ) -> CombinationLabels:
+def _label_combinations_reference(peaks: SpectralPeaks | Sequence[float],
+                                  bases: Mapping[str, float], *,
+                                  base_uncertainty: Mapping[str, float] | float = 0.0,
+                                  max_order: int = 6, half_integer: bool = False,
+                                  tolerance_bins: float = 0.5, ambiguity_margin: float = 1.0,
+                                  resolution: float | None = None) -> CombinationLabels:
     """The original per-line :func:`label_combinations` (reference for the tests)."""
     f, a, u, df, onesided, names, fb, sb = _checked_inputs(
         peaks, bases, base_uncertainty, max_order, half_integer, tolerance_bins,
@@ -292,9 +306,7 @@ def _label_combinations_reference(peaks: SpectralPeaks | Sequence[float], bases:
         if hit.size:
             best = float(np.min(cx[hit]))
         if hit.size == 0 or best > max_order + 1e-9:
-            labels.append(CombinationLabel(frequency=float(fi), amplitude=float(ai),
-                                           kind="unexplained", label=None, coefficients=None,
-                                           candidates=()))
+            labels.append(_line_label(fi, ai, None, None))
             continue
         near = hit[cx[hit] <= best + ambiguity_margin + 1e-9]
         near = near[np.lexsort((np.abs(err[near]), cx[near]))]
@@ -303,20 +315,10 @@ def _label_combinations_reference(peaks: SpectralPeaks | Sequence[float], bases:
                                            predicted_frequency=float(pred[j]),
                                            error_hz=float(err[j]), tolerance_hz=float(tol[j]),
                                            complexity=float(cx[j])) for j in near)
-        if len(cands) > 1:
-            labels.append(CombinationLabel(frequency=float(fi), amplitude=float(ai),
-                                           kind="ambiguous",
-                                           label=" | ".join(c.label for c in cands),
-                                           coefficients=None, candidates=cands))
-        else:
-            labels.append(CombinationLabel(frequency=float(fi), amplitude=float(ai),
-                                           kind=_kind(coefs[near[0]]), label=cands[0].label,
-                                           coefficients=cands[0].coefficients, candidates=cands))
-    return CombinationLabels(labels=tuple(labels), bases=dict(zip(names, fb.tolist())),
-                             base_uncertainty=dict(zip(names, sb.tolist())),
-                             max_order=int(max_order), half_integer=bool(half_integer),
-                             tolerance_bins=float(tolerance_bins),
-                             ambiguity_margin=float(ambiguity_margin), resolution=df)
+        labels.append(_line_label(fi, ai, cands,
+                                  _kind(coefs[near[0]]) if len(cands) == 1 else None))
+    return _labels_result(labels, names, fb, sb, max_order, half_integer, tolerance_bins,
+                          ambiguity_margin, df)
 
 
 # --------------------------------------------------------------------------------------
