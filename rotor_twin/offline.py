@@ -57,6 +57,10 @@ def simulate_to_bag(scenario: Scenario, out: str | Path, duration: float | None 
     from rotor_twin.streams import StreamEncoder, stamp
     from rotor_twin_msgs_py.blocks import SignalBlock
 
+    if ahead_blocks is None:
+        ahead_blocks = 2 if len(os.sched_getaffinity(0)) > 1 else 0
+    elif isinstance(ahead_blocks, bool) or not isinstance(ahead_blocks, int) or ahead_blocks < 0:
+        raise ValueError(f"ahead_blocks: must be an integer >= 0 or None (got {ahead_blocks!r})")
     sim = Simulation(scenario)
     enc = StreamEncoder(scenario, sim)
     dur = duration if duration is not None else scenario.simulation.duration
@@ -75,8 +79,6 @@ def simulate_to_bag(scenario: Scenario, out: str | Path, duration: float | None 
         sim.settle()
         from rotor_twin.progress import bar
 
-        if ahead_blocks is None:
-            ahead_blocks = 2 if len(os.sched_getaffinity(0)) > 1 else 0
         blocks = ahead(sim.blocks(dur), ahead_blocks) if ahead_blocks else sim.blocks(dur)
         # closing: on an error in this loop the model thread is stopped before the bag closes
         with bar(total=dur, unit="sim s", enabled=progress) as pbar, closing(blocks):

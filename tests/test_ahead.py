@@ -121,3 +121,14 @@ def test_divergence_in_the_model_thread_is_raised_and_the_bag_stays_readable(tmp
     for m in msgs:  # whatever was written before the divergence is finite
         if m.topic == "/rotor_twin/signals":
             assert np.isfinite(msg_to_block(m.decoded).y).all()
+
+
+def test_a_bad_ahead_blocks_is_refused_before_the_bag_is_made(tmp_path):
+    from rotor_twin.config import load_scenario
+    from rotor_twin.offline import simulate_to_bag
+
+    sc = load_scenario(ROOT / "tests" / "scenarios" / "graph_short.yaml")
+    for bad in (-1, 1.5, True):
+        with pytest.raises(ValueError, match="ahead_blocks: must be an integer >= 0"):
+            simulate_to_bag(sc, tmp_path / "b", 0.1, ahead_blocks=bad)
+        assert not (tmp_path / "b").exists()
