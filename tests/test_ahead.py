@@ -1,4 +1,4 @@
-"""The model computed ahead in a second thread: same items, same order, errors where they happened."""
+"""The model computed ahead in a second thread: same items, same order, errors where they arose."""
 from __future__ import annotations
 
 import threading

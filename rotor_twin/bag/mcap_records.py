@@ -13,8 +13,9 @@ appended to the open chunk's buffer; the chunk's message index, its time range, 
 statistics and the chunk-size check are updated exactly as the stock code does. Every other
 record (schemas, channels, chunks, indexes, summary) is still written by the stock writer.
 The chunk's message indexes are :class:`PackedMessageIndex` records, which write themselves in
-one ``struct.pack`` instead of two calls per entry. The bytes written are identical to the stock writer's (tested in tests/test_bag_mcap_records.py
-by writing the same messages through both).
+one ``struct.pack`` instead of two calls per entry. The bytes written are identical to the
+stock writer's (tested in tests/test_bag_mcap_records.py by writing the same messages through
+both).
 
 The override reads three private attributes of the stock writer (``_Writer__chunk_builder``,
 ``_Writer__statistics``, ``_Writer__chunk_size``) and calls ``_Writer__finalize_chunk``; the
