@@ -10,7 +10,7 @@ import sys
 from collections.abc import Sequence
 
 from rotor_twin import rosenv
-from rotor_twin.errors import RotorTwinError
+from rotor_twin.errors import ModelError, RotorTwinError
 
 NODES = ("simulator", "diagnostics", "recorder", "player")
 
@@ -195,11 +195,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except KeyboardInterrupt:
         return 130
-    except Exception as e:  # a diverging model, a broken pipe...: one line, never a traceback
-        from rotor_twin.models.base import ModelError
-
-        if isinstance(e, ModelError):
-            print(f"rotor-twin: error: {e}", file=sys.stderr)
-            return 3
-        raise
+    except ModelError as e:  # a diverging model: one line, never a traceback
+        print(f"rotor-twin: error: {e}", file=sys.stderr)
+        return 3
     return 1

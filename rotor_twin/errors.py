@@ -8,3 +8,7 @@ class RotorTwinError(Exception):
 
 class ConfigError(RotorTwinError):
     """A scenario or parameter file is wrong: the message names the key and what is allowed."""
+
+
+class ModelError(Exception):
+    """Base of every error of a model's numerics (the CLI reports it as one line, exit code 3)."""

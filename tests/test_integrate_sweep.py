@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from rotor_twin.config import param
+from rotor_twin.parameters import param
 from rotor_twin.integrate.errors import SweepError
 from rotor_twin.integrate.rk4 import rk4_block
 from rotor_twin.integrate.sweep import (SweepSettings, bifurcation_sweep, classify_period,

@@ -1,7 +1,7 @@
 """Error family of :mod:`rotor_twin.integrate`."""
 from __future__ import annotations
 
-from rotor_twin.errors import RotorTwinError
+from rotor_twin.errors import ModelError, RotorTwinError
 
 
 class IntegrateError(RotorTwinError):
@@ -14,3 +14,13 @@ class ShootingError(IntegrateError):
 
 class SweepError(IntegrateError, ValueError):
     """A bifurcation sweep was given a bad knob or value (the message names it)."""
+
+
+class DivergenceError(ModelError):
+    """The integration left the physically meaningful region (non-finite or beyond a bound)."""
+
+    def __init__(self, model: str, t: float, detail: str = "") -> None:
+        self.model = model
+        self.t = t
+        msg = f"{model}: integration diverged at t = {t:.6g} s"
+        super().__init__(msg + (f" ({detail})" if detail else ""))

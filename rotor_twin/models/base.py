@@ -14,32 +14,34 @@ sweeps and the tests all drive a model through the same small interface:
   linear and the shaft angles are integrated, never recomputed as ``Ω t``).
 * ``lyapunov(state, t0, duration, speed)``: the model-based largest Lyapunov exponent (Benettin,
   tangent dynamics) in 1/s.
+* ``n_state``, ``packed()``, ``equilibrium(speed)``: the length of the state vector, the float64
+  parameter vector the compiled kernels read, and the stationary state (static equilibrium, or
+  the stationary solution of an autonomous model) that studies start from.
+* the stroboscopic protocol: ``strobe_period(speed)`` (one revolution of the first shaft unless
+  the model is forced at another period, e.g. a gear mesh), ``strobe_channels`` (the channels a
+  bifurcation diagram plots) and ``stroboscopic(state, speed, n_periods)`` (the states at the
+  ends of ``n_periods`` such periods at constant speed). The default ``stroboscopic`` runs
+  ``advance`` one period at a time; a model may override it with a faster path that gives the
+  same states (the interface test compares the two).
 
 Internally a model may be nondimensional; everything that leaves ``advance`` is SI.
 """
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
+from rotor_twin.errors import ModelError
+from rotor_twin.integrate.errors import DivergenceError
+
+__all__ = ["QUANTITIES", "Block", "Channel", "DivergenceError", "DrivetrainModel", "ModelError",
+           "Shaft", "check_block"]
+
 QUANTITIES = ("position", "velocity", "effort", "angle", "speed", "other")
-
-
-class ModelError(Exception):
-    """Base class of all model errors."""
-
-
-class DivergenceError(ModelError):
-    """The integration left the physically meaningful region (non-finite or beyond a bound)."""
-
-    def __init__(self, model: str, t: float, detail: str = "") -> None:
-        self.model = model
-        self.t = t
-        msg = f"{model}: integration diverged at t = {t:.6g} s"
-        super().__init__(msg + (f" ({detail})" if detail else ""))
 
 
 @dataclass(frozen=True)
@@ -89,6 +91,8 @@ class DrivetrainModel(ABC):
     speed_parameter: ClassVar[str]
     """Name of the parameter that the speed profile drives (e.g. ``Omega`` in rad/s)."""
     speed_unit: ClassVar[str] = "rad/s"
+    strobe_channels: ClassVar[tuple[str, ...]] = ()
+    """Channels of the stroboscopic section that a bifurcation sweep plots (default: the first)."""
 
     def __init__(self, params: Any) -> None:
         self.params = params
@@ -108,6 +112,23 @@ class DrivetrainModel(ABC):
         """The driven speed given by the parameters (in ``speed_unit``)."""
         return float(getattr(self.params, self.speed_parameter))
 
+    @property
+    def n_state(self) -> int:  # TRANSITION: abstract once every model implements it
+        """Length of the state vector that :meth:`advance` integrates."""
+        raise NotImplementedError
+
+    def packed(self) -> np.ndarray:  # TRANSITION: abstract once every model implements it
+        """The float64 parameter vector that the compiled kernels read (from ``self.params``)."""
+        raise NotImplementedError
+
+    def equilibrium(self, speed: float | None = None) -> np.ndarray:  # TRANSITION: abstract
+        """The stationary state at ``speed`` (default: nominal), a vector of length ``n_state``.
+
+        The static equilibrium under the static loads for a forced model; the stationary
+        solution (e.g. the centred or statically deflected whirl-free state) of an autonomous one.
+        """
+        raise NotImplementedError
+
     @abstractmethod
     def initial_state(self) -> np.ndarray:
         """A state vector to start from (the model's documented default)."""
@@ -120,6 +141,33 @@ class DrivetrainModel(ABC):
         Samples are at ``t0 + dt, ..., t0 + n_samples*dt``. Raises :class:`DivergenceError`
         instead of returning non-finite values.
         """
+
+    def strobe_period(self, speed: float) -> float:
+        """Period [s] of the stroboscopic (Poincaré) section at ``speed``.
+
+        Default: one revolution of the driven shaft, 2π/|speed| (speed in rad/s). A model forced
+        at another period (a gear mesh) overrides it.
+        """
+        if not (math.isfinite(speed) and speed != 0.0):
+            raise ValueError(f"speed: must be finite and non-zero for a stroboscopic period "
+                             f"(got {speed!r}) [{self.speed_unit}]")
+        return 2.0 * math.pi / abs(speed)
+
+    def stroboscopic(self, state: np.ndarray, speed: float, n_periods: int,
+                     t0: float = 0.0) -> np.ndarray:
+        """States at the ends of ``n_periods`` strobe periods at constant ``speed``.
+
+        ``state`` is advanced in place; returns an ``(n_periods, n_state)`` array. Raises
+        :class:`DivergenceError` like :meth:`advance`.
+        """
+        if n_periods < 0:
+            raise ValueError(f"n_periods: must be >= 0 (got {n_periods})")
+        T = self.strobe_period(speed)
+        out = np.empty((n_periods, self.n_state))
+        for k in range(n_periods):
+            self.advance(state, t0 + k * T, 1, T, speed, speed)
+            out[k] = state
+        return out
 
     def base_frequencies(self, speed: float | None = None) -> dict[str, float]:
         """Base frequencies [Hz] for order and combination labels (default: shaft speeds)."""

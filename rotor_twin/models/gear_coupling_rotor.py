@@ -31,7 +31,7 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
-from rotor_twin.config import param
+from rotor_twin.parameters import param
 from rotor_twin.integrate.errors import ShootingError
 from rotor_twin.integrate.shooting import (Branch, PeriodicOrbit, continue_forced, shoot_autonomous,
                                            shoot_forced)

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from rotor_twin.config import param
+from rotor_twin.parameters import param
 from rotor_twin.integrate.events import (_C2, _C3, _C4, _C5, _MAX_EVENTS_PER_STEP, first_exit,
                                          rkb5_event_benettin)
 from rotor_twin.models.base import Block, Channel, DivergenceError, DrivetrainModel, Shaft

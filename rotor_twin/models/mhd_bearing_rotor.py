@@ -41,7 +41,7 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
-from rotor_twin.config import param
+from rotor_twin.parameters import param
 from rotor_twin.integrate.rk4 import _speed, benettin
 from rotor_twin.models.base import Block, Channel, DivergenceError, DrivetrainModel, Shaft
 from rotor_twin.models.mhd_perturbation import QuadraticRotor

@@ -38,7 +38,7 @@ import numpy as np
 import scipy.linalg as sla
 from numba import njit
 
-from rotor_twin.config import param
+from rotor_twin.parameters import param
 from rotor_twin.integrate.switched_rk4 import switched_benettin, switched_block
 from rotor_twin.models.base import Block, Channel, DivergenceError, DrivetrainModel, Shaft
 from rotor_twin.models.mesh_stiffness import MeshFits, fit_table11, shifted

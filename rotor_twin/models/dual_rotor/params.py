@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-from rotor_twin.config import param
+from rotor_twin.parameters import param
 
 _CH = "not in the paper: chosen"
 _CAL = "not in the paper: chosen and calibrated (docs/models/dual_rotor.md)"
