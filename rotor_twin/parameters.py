@@ -29,7 +29,10 @@ def param(default: Any = _MISSING, *, unit: str = "", symbol: str = "", source: 
     meta = {"unit": unit, "symbol": symbol, "source": source, "lo": lo, "hi": hi,
             "lo_open": lo_open, "hi_open": hi_open, "doc": doc}
     if isinstance(default, (list, dict)):
-        return field(default_factory=lambda d=default: type(d)(d), metadata=meta)
+        def copy() -> Any:
+            return type(default)(default)
+
+        return field(default_factory=copy, metadata=meta)
     return field(default=default, metadata=meta)
 
 
@@ -92,7 +95,7 @@ def _coerce(where: str, value: Any, tp: Any, meta: dict[str, Any]) -> Any:
         if not isinstance(value, dict):
             raise ConfigError(f"{where}: must be a mapping (got {type(value).__name__})")
         return dict(value)
-    if dataclasses.is_dataclass(tp):
+    if isinstance(tp, type) and dataclasses.is_dataclass(tp):
         return build(tp, value, where)
     if tp is Any:
         return value
@@ -136,7 +139,7 @@ def build(cls: type, data: Any, where: str) -> Any:
         key = f"{where}.{name}" if where else name
         if name in data:
             kwargs[name] = _coerce(key, data[name], hints[name], dict(f.metadata))
-        elif f.default is _MISSING and f.default_factory is _MISSING:  # type: ignore[misc]
+        elif f.default is _MISSING and f.default_factory is _MISSING:
             raise ConfigError(f"{key}: missing required key")
     try:
         obj = cls(**kwargs)
@@ -157,7 +160,7 @@ def param_table(cls: type) -> list[dict[str, Any]]:
     for f in dataclasses.fields(cls):
         m = f.metadata
         default = f.default if f.default is not _MISSING else (
-            f.default_factory() if f.default_factory is not _MISSING else None)  # type: ignore[misc]
+            f.default_factory() if f.default_factory is not _MISSING else None)
         rows.append({"name": f.name, "symbol": m.get("symbol", ""), "default": default,
                      "unit": m.get("unit", ""), "source": m.get("source", ""),
                      "range": _range_text(dict(m)), "doc": m.get("doc", "")})

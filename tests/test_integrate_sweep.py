@@ -9,13 +9,19 @@ import numpy as np
 import pytest
 from numba import njit
 
-from rotor_twin.parameters import param
 from rotor_twin.integrate.errors import SweepError
 from rotor_twin.integrate.rk4 import rk4_block
-from rotor_twin.integrate.sweep import (SweepSettings, bifurcation_sweep, classify_period,
-                                        plan_branches, regime_label, run_branch)
-from rotor_twin.models import registry
+from rotor_twin.integrate.sweep import (
+    SweepSettings,
+    bifurcation_sweep,
+    classify_period,
+    plan_branches,
+    regime_label,
+    run_branch,
+)
 from rotor_twin.models.base import Block, Channel, DrivetrainModel, Shaft
+from rotor_twin.models.gear_pair import GearPair
+from rotor_twin.parameters import param
 
 
 # ------------------------------------------------------------------ a forced oscillator model
@@ -48,7 +54,7 @@ class OscParams:
 
 
 class ForcedOscillator(DrivetrainModel):
-    """Test model without strobe_period(): the sweep must strobe on its keyphasor."""
+    """Test model with the default strobe period: the sweep must strobe on its keyphasor."""
 
     name = "forced_oscillator_test"
     paper = "test fixture"
@@ -78,9 +84,8 @@ class ForcedOscillator(DrivetrainModel):
 
 
 @pytest.fixture
-def osc_registered(monkeypatch):
-    monkeypatch.setitem(registry.MODELS, ForcedOscillator.name, f"{__name__}:ForcedOscillator")
-    return ForcedOscillator.name
+def osc_model():
+    return ForcedOscillator
 
 
 # ------------------------------------------------------------------------------ unit tests
@@ -114,12 +119,12 @@ def test_regime_labels_and_branch_planning():
         SweepSettings(record_periods=10, n_max=12).validate()
 
 
-def test_keyphasor_strobe_of_a_linear_oscillator_matches_the_closed_form(osc_registered):
-    """Speed sweep of a model without strobe_period(): amplitude and section point are exact."""
+def test_keyphasor_strobe_of_a_linear_oscillator_matches_the_closed_form(osc_model):
+    """Speed sweep at the default (keyphasor) strobe period: amplitude and section point exact."""
     w = np.array([6.0, 10.0, 14.0])
     s = SweepSettings(settle_periods=250, warmup_periods=250, record_periods=24,
                       samples_per_period=64, channels=("x",))
-    r = bifurcation_sweep(osc_registered, w, settings=s, n_workers=1, progress=False)
+    r = bifurcation_sweep(osc_model, w, settings=s, n_workers=1, progress=False)
     assert r.param == "Omega" and len(r) == 6
     P = OscParams()
     for i in range(len(r)):
@@ -134,14 +139,14 @@ def test_keyphasor_strobe_of_a_linear_oscillator_matches_the_closed_form(osc_reg
     assert np.allclose(f.amplitude, b.amplitude[::-1], rtol=1e-4)
 
 
-def test_a_param_sweep_detects_period_doubling_of_a_duffing_oscillator(osc_registered):
+def test_a_param_sweep_detects_period_doubling_of_a_duffing_oscillator(osc_model):
     """Double-well Duffing x'' + 0.3x' - x + x³ = γ cos(1.2 t) (Guckenheimer & Holmes §2.2):
     γ = 0.20 period-1, 0.28 period-2, 0.50 chaotic (positive Lyapunov exponent by finite
     differences of two trajectories, computed here independently of the sweep)."""
     base = OscParams(m=1.0, c=0.3, k=-1.0, k3=1.0, F=0.2, Omega=1.2)
     s = SweepSettings(settle_periods=150, warmup_periods=300, record_periods=48,
                       samples_per_period=32, channels=("x", "v"))
-    res = run_branch(osc_registered, base, "F", [0.20, 0.28, 0.50], s)
+    res = run_branch(osc_model, base, "F", [0.20, 0.28, 0.50], s)
     assert [r.period for r in res] == [1, 2, 0]
     # chaos at γ = 0.5: two trajectories 1e-9 apart separate exponentially
     m = ForcedOscillator(OscParams(m=1.0, c=0.3, k=-1.0, k3=1.0, F=0.5, Omega=1.2))
@@ -155,18 +160,18 @@ def test_a_param_sweep_detects_period_doubling_of_a_duffing_oscillator(osc_regis
 
 def test_bad_sweep_inputs_name_the_knob():
     with pytest.raises(SweepError, match="param"):
-        bifurcation_sweep("gear_pair", [1.0], param="no_such_field", n_workers=1, progress=False)
+        bifurcation_sweep(GearPair, [1.0], param="no_such_field", n_workers=1, progress=False)
     with pytest.raises(SweepError, match="channels"):
-        bifurcation_sweep("gear_pair", [1.0], param="omega_i", n_workers=1, progress=False,
+        bifurcation_sweep(GearPair, [1.0], param="omega_i", n_workers=1, progress=False,
                           settings=SweepSettings(channels=("nope",)))
     with pytest.raises(SweepError, match="values"):
-        bifurcation_sweep("gear_pair", [], param="omega_i", n_workers=1, progress=False)
+        bifurcation_sweep(GearPair, [], param="omega_i", n_workers=1, progress=False)
 
 
-def test_csv_export_round_trips(tmp_path, osc_registered):
+def test_csv_export_round_trips(tmp_path, osc_model):
     s = SweepSettings(settle_periods=20, warmup_periods=20, record_periods=24,
                       samples_per_period=16, channels=("x", "v"))
-    r = bifurcation_sweep(osc_registered, [8.0, 9.0], settings=s, n_workers=1, progress=False)
+    r = bifurcation_sweep(osc_model, [8.0, 9.0], settings=s, n_workers=1, progress=False)
     p = r.to_csv(tmp_path / "sweep.csv")
     rows = list(csv.DictReader(p.open()))
     assert len(rows) == len(r) * s.record_periods
@@ -183,16 +188,16 @@ def test_chunked_branches_restart_with_warmup_and_reassemble_in_order():
     s = SweepSettings(settle_periods=300, warmup_periods=600, record_periods=24,
                       samples_per_period=8)
     w = [0.60, 0.65, 0.70, 0.75]
-    one = bifurcation_sweep("gear_pair", w, param="omega_i", settings=s, n_workers=1,
+    one = bifurcation_sweep(GearPair, w, param="omega_i", settings=s, n_workers=1,
                             progress=False)
-    two = bifurcation_sweep("gear_pair", w, param="omega_i", settings=s, n_workers=1, chunks=2,
+    two = bifurcation_sweep(GearPair, w, param="omega_i", settings=s, n_workers=1, chunks=2,
                             progress=False)
     assert list(two.values) == w + w[::-1] and list(two.direction[:4]) == ["forward"] * 4
     assert all(r == "period-1" for r in two.regime)
     np.testing.assert_allclose(two.amplitude, one.amplitude, rtol=1e-6)
     with pytest.raises(SweepError, match="channels"):
         from rotor_twin.integrate.sweep import SweepResult
-        SweepResult.from_branches("gear_pair", "omega_i", SweepSettings(),
+        SweepResult.from_branches(GearPair, "omega_i", SweepSettings(),
                                   plan_branches(w), [[], []])
 
 
@@ -201,9 +206,9 @@ def test_parallel_sweep_equals_the_serial_one():
     s = SweepSettings(settle_periods=40, warmup_periods=100, record_periods=24,
                       samples_per_period=8)
     w = [0.8, 0.9, 1.0]
-    serial = bifurcation_sweep("gear_pair", w, param="omega_i", settings=s, n_workers=1,
+    serial = bifurcation_sweep(GearPair, w, param="omega_i", settings=s, n_workers=1,
                                progress=False)
-    par = bifurcation_sweep("gear_pair", w, param="omega_i", settings=s, n_workers=2,
+    par = bifurcation_sweep(GearPair, w, param="omega_i", settings=s, n_workers=2,
                             progress=False)
     assert list(par.direction) == list(serial.direction)
     for a, b in zip(serial.poincare, par.poincare):

@@ -373,7 +373,7 @@ def test_scenario_produces_its_claimed_regime(name):
     T = m.strobe_period(speed)
     s = SweepSettings(warmup_periods=int(sc.simulation.settle_time / T), record_periods=48,
                       samples_per_period=16, rtol=1e-4, lyapunov=True, lyapunov_periods=300)
-    (step,) = run_branch(sc.model.name, m.params, None, [speed], s)
+    (step,) = run_branch(type(m), m.params, None, [speed], s)
     assert step.regime == CLAIMS[name], (step.regime, step.lyapunov * T)
     if step.regime == "chaotic":
         assert step.lyapunov * T > 0.03  # per mesh period, well above the 0.01 threshold

@@ -4,7 +4,7 @@
 module makes one from a Dask scheduler (Dask does the scheduling, retries and data movement:
 no home-made distributed engine). The workers must have rotor-twin installed (the same
 version): they import :func:`~rotor_twin.integrate.sweep.run_branch` and rebuild the model
-from its name and params.
+from its class (pickled by reference) and params.
 
 Dask is the optional extra ``rotor-twin[cluster]`` (pinned with the rest in constraints.txt).
 """

@@ -7,29 +7,30 @@ quasi-periodic / chaotic, optionally separated by the model's Lyapunov exponent)
 direction the final state of a step is the initial state of the next (numerical continuation),
 so coexisting attractors and jumps show up as different forward and backward branches.
 
-Generic over :class:`rotor_twin.models.base.DrivetrainModel`:
+Generic over any model that offers the small protocol :class:`SweepModel` (every
+:class:`rotor_twin.models.base.DrivetrainModel` does; this module imports no model):
 
 * the swept parameter is the speed (``param=None`` or the model's ``speed_parameter``: the
   speed is passed to ``advance``), or any field of the params dataclass (the model is rebuilt
   with ``dataclasses.replace`` and run at its ``nominal_speed``);
-* the stroboscopic period is ``model.strobe_period(speed)`` when the model provides it (e.g.
-  the mesh period of ``gear_pair``), otherwise 2π / the speed channel of the model's first
-  :class:`Shaft` (the keyphasor); before recording, the run is advanced to the next multiple of
-  2π of that shaft's angle channel, so the section sits at a fixed keyphasor phase;
-* the channels default to ``model.strobe_channels`` when defined, else the first channel.
+* the stroboscopic period is ``model.strobe_period(speed)`` (one revolution of the driven
+  shaft, or e.g. the mesh period of ``gear_pair``); before recording, the run is advanced to
+  the next multiple of 2π of the first shaft's angle channel, so the section sits at a fixed
+  keyphasor phase;
+* the channels default to ``model.strobe_channels`` when not empty, else the first channel.
 
 Parallelism: the work is split into *branches* (each direction, optionally cut into contiguous
 chunks that start from the model's initial state with an extra warm-up) and the branches run in
 a :class:`concurrent.futures.ProcessPoolExecutor` (spawn context), or in any
-``concurrent.futures.Executor`` passed as ``executor``. Workers receive only the model name,
-its params dataclass and plain settings and rebuild the model (numba functions are not
+``concurrent.futures.Executor`` passed as ``executor``. Workers receive only the model class
+(pickled by reference), its params dataclass and plain settings and rebuild the model (numba functions are not
 pickled; each worker compiles the integrators once, a few seconds). On a cluster the branches
 go to Dask (:func:`rotor_twin.integrate.cluster.dask_executor`, ``rotor-twin sweep --dask
 ADDRESS``)::
 
     from rotor_twin.integrate.cluster import dask_executor
     with dask_executor("tcp://scheduler:8786") as ex:
-        result = bifurcation_sweep("gear_pair", values, "omega_i", chunks=16, executor=ex)
+        result = bifurcation_sweep(GearPair, values, "omega_i", chunks=16, executor=ex)
 
 (no home-made distributed engine here: Dask does scheduling, retries and data movement).
 """
@@ -46,14 +47,58 @@ from collections.abc import Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, as_completed, wait
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar, Protocol
 
 import numpy as np
+from tqdm.auto import tqdm
 
-from rotor_twin.integrate.errors import SweepError
-from rotor_twin.models.base import DivergenceError, DrivetrainModel
+from rotor_twin.integrate.errors import DivergenceError, SweepError
 
 DIRECTIONS = ("forward", "backward")
+
+
+class _ChannelLike(Protocol):
+    name: str
+
+
+class _ShaftLike(Protocol):
+    angle_channel: str
+    speed_channel: str
+
+
+class _BlockLike(Protocol):
+    y: np.ndarray
+
+
+class SweepModel(Protocol):
+    """What a sweep needs of a model (a subset of ``rotor_twin.models.base.DrivetrainModel``)."""
+
+    name: ClassVar[str]
+    speed_parameter: ClassVar[str]
+    strobe_channels: ClassVar[tuple[str, ...]]
+    params: Any
+
+    def __init__(self, params: Any) -> None: ...
+
+    @property
+    def channels(self) -> tuple[_ChannelLike, ...]: ...
+
+    @property
+    def shafts(self) -> tuple[_ShaftLike, ...]: ...
+
+    @property
+    def nominal_speed(self) -> float: ...
+
+    def channel_index(self, name: str) -> int: ...
+
+    def initial_state(self) -> np.ndarray: ...
+
+    def advance(self, state: np.ndarray, t0: float, n_samples: int, dt: float,
+                speed0: float, speed1: float) -> _BlockLike: ...
+
+    def strobe_period(self, speed: float) -> float: ...
+
+    def lyapunov(self, state: np.ndarray, t0: float, duration: float, speed: float) -> float: ...
 _MAX_BLOCK = 200_000  # samples per advance() call while settling (bounds the memory)
 
 
@@ -328,8 +373,8 @@ def plan_branches(values: Sequence[float] | np.ndarray, directions: Sequence[str
 # ----------------------------------------------------------------------------- the worker
 
 
-def _model_for(cls: type[DrivetrainModel], params: Any, param: str | None,
-               value: float) -> tuple[DrivetrainModel, float]:
+def _model_for(cls: type[SweepModel], params: Any, param: str | None,
+               value: float) -> tuple[SweepModel, float]:
     if param is None or param == cls.speed_parameter:
         return cls(params), float(value)
     field_type = {f.name: f.type for f in dataclasses.fields(params)}.get(param)
@@ -338,22 +383,17 @@ def _model_for(cls: type[DrivetrainModel], params: Any, param: str | None,
     return model, float(model.nominal_speed)
 
 
-def _strobe_setup(model: DrivetrainModel, speed: float) -> tuple[float, int, int]:
+def _strobe_setup(model: SweepModel, speed: float) -> tuple[float, int, int]:
     """(strobe period T [s], angle column, speed column) of the model at ``speed``."""
     sh = model.shafts[0] if model.shafts else None
     ia = model.channel_index(sh.angle_channel) if sh else -1
     isp = model.channel_index(sh.speed_channel) if sh else -1
-    fn = getattr(model, "strobe_period", None)
-    if callable(fn):
-        return float(fn(speed)), ia, isp
-    if sh is None:
-        raise SweepError(f"{model.name}: needs strobe_period() or a Shaft keyphasor for a sweep")
     if speed == 0.0:
-        raise SweepError("values: a keyphasor strobe needs a non-zero speed")
-    return 2.0 * math.pi / abs(speed), ia, isp
+        raise SweepError("values: a stroboscopic section needs a non-zero speed")
+    return float(model.strobe_period(speed)), ia, isp
 
 
-def _settle(model: DrivetrainModel, state: np.ndarray, t: float, n: int, dt: float,
+def _settle(model: SweepModel, state: np.ndarray, t: float, n: int, dt: float,
             speed: float) -> tuple[float, np.ndarray | None]:
     last = None
     while n > 0:
@@ -365,7 +405,7 @@ def _settle(model: DrivetrainModel, state: np.ndarray, t: float, n: int, dt: flo
     return t, last
 
 
-def _align(model: DrivetrainModel, state: np.ndarray, t: float, last: np.ndarray | None,
+def _align(model: SweepModel, state: np.ndarray, t: float, last: np.ndarray | None,
            ia: int, isp: int, T: float, speed: float) -> float:
     """Advance to the next multiple of 2π of the first shaft's angle (fixed section phase)."""
     if last is None or ia < 0:
@@ -381,21 +421,19 @@ def _align(model: DrivetrainModel, state: np.ndarray, t: float, last: np.ndarray
     return t
 
 
-def run_branch(model: str, params: Any, param: str | None, values: Sequence[float],
+def run_branch(cls: type[SweepModel], params: Any, param: str | None,
+               values: Sequence[float] | np.ndarray,
                settings: SweepSettings, warmup: int | None = None,
                state0: np.ndarray | None = None, progress: Any = None) -> list[StepResult]:
     """Run one branch of a sweep in this process (the picklable worker function).
 
-    ``model`` is a registered model name and ``params`` its params dataclass (the worker
-    rebuilds the model, so nothing compiled is pickled). Steps through ``values`` in order;
+    ``cls`` is the model class and ``params`` its params dataclass (the worker rebuilds the
+    model, so nothing compiled is pickled). Steps through ``values`` in order;
     the state is carried from step to step (first step: ``state0`` or the model's initial state,
     settled for ``warmup`` periods). After a divergence the row is marked 'diverged' and the
     branch restarts from the initial state. ``progress`` may be a queue that receives one item
     per finished step.
     """
-    from rotor_twin.models.registry import model_class
-
-    cls = model_class(model)
     settings.validate()
     spp = settings.samples_per_period
     state: np.ndarray | None = None if state0 is None else np.array(state0, dtype=float)
@@ -403,8 +441,7 @@ def run_branch(model: str, params: Any, param: str | None, values: Sequence[floa
     out: list[StepResult] = []
     for value in values:
         mdl, speed = _model_for(cls, params, param, float(value))
-        chans = settings.channels or tuple(getattr(mdl, "strobe_channels", ())) or (
-            mdl.channels[0].name,)
+        chans = settings.channels or tuple(mdl.strobe_channels) or (mdl.channels[0].name,)
         cols = [mdl.channel_index(c) for c in chans]
         if state is None:
             state = np.array(mdl.initial_state(), dtype=float)
@@ -446,17 +483,15 @@ def run_branch(model: str, params: Any, param: str | None, values: Sequence[floa
 # ----------------------------------------------------------------------------- the driver
 
 
-def _resolve(model: str | DrivetrainModel, params: Any) -> tuple[str, Any, DrivetrainModel]:
-    from rotor_twin.models.registry import model_class
-
-    if isinstance(model, DrivetrainModel):
-        return model.name, model.params if params is None else params, model
-    cls = model_class(model)
-    p = cls.params_type() if params is None else params
-    return model, p, cls(p)
+def _resolve(model: type[SweepModel] | SweepModel,
+             params: Any) -> tuple[type[SweepModel], Any, SweepModel]:
+    if isinstance(model, type):
+        p = model.params_type() if params is None else params  # type: ignore[attr-defined]
+        return model, p, model(p)
+    return type(model), model.params if params is None else params, model
 
 
-def bifurcation_sweep(model: str | DrivetrainModel, values: Sequence[float] | np.ndarray,
+def bifurcation_sweep(model: type[SweepModel] | SweepModel, values: Sequence[float] | np.ndarray,
                       param: str | None = None, *, params: Any = None,
                       directions: Sequence[str] = DIRECTIONS,
                       settings: SweepSettings | None = None, n_workers: int | None = None,
@@ -465,7 +500,7 @@ def bifurcation_sweep(model: str | DrivetrainModel, values: Sequence[float] | np
                       ) -> SweepResult:
     """Bifurcation sweep of ``model`` over ``values`` of ``param``, forward and backward.
 
-    ``model``: a registered name (with ``params``, default the nominal ones) or an instance.
+    ``model``: a model class (with ``params``, default its nominal ones) or an instance.
     ``param``: None or the model's speed parameter for a speed sweep (values in the model's
     speed unit), else the name of a params field (e.g. ``'omega_i'`` for ``gear_pair``).
     ``directions``: which branches ('forward' runs ``values`` in the given order, 'backward'
@@ -480,13 +515,13 @@ def bifurcation_sweep(model: str | DrivetrainModel, values: Sequence[float] | np
     """
     settings = settings or SweepSettings()
     settings.validate()
-    name, p, probe = _resolve(model, params)
+    cls, p, probe = _resolve(model, params)
+    name = cls.name
     if param is not None and param != probe.speed_parameter and param not in {
             f.name for f in dataclasses.fields(p)}:
         raise SweepError(f"param: {param!r} is neither the speed parameter "
                          f"{probe.speed_parameter!r} nor a field of {type(p).__name__}")
-    chans = settings.channels or tuple(getattr(probe, "strobe_channels", ())) or (
-        probe.channels[0].name,)
+    chans = settings.channels or tuple(probe.strobe_channels) or (probe.channels[0].name,)
     for c in chans:
         try:
             probe.channel_index(c)
@@ -502,19 +537,17 @@ def bifurcation_sweep(model: str | DrivetrainModel, values: Sequence[float] | np
     if workers < 1:
         raise SweepError(f"n_workers: must be >= 1 (got {n_workers})")
     pname = param if param is not None else probe.speed_parameter
-    from tqdm.auto import tqdm
-
     disable = (not sys.stderr.isatty()) if progress is None else (not progress)
     bar = tqdm(total=total, desc=f"sweep {name}.{pname}", unit="step", disable=disable)
     try:
         if executor is not None:
-            results = _run_on(executor, name, p, param, branches, starts, settings, bar)
+            results = _run_on(executor, cls, p, param, branches, starts, settings, bar)
         elif workers == 1:
             q: Any = _BarQueue(bar)
-            results = [run_branch(name, p, param, b.values, settings, b.warmup, s0, q)
+            results = [run_branch(cls, p, param, b.values, settings, b.warmup, s0, q)
                        for b, s0 in zip(branches, starts)]
         else:
-            results = _run_parallel(name, p, param, branches, starts, settings, workers, bar)
+            results = _run_parallel(cls, p, param, branches, starts, settings, workers, bar)
     finally:
         bar.close()
     return SweepResult.from_branches(name, pname, settings, branches, results, tuple(chans))
@@ -530,14 +563,14 @@ class _BarQueue:
         self.bar.update(n)
 
 
-def _run_parallel(name: str, p: Any, param: str | None, branches: list[Branch],
+def _run_parallel(cls: type[SweepModel], p: Any, param: str | None, branches: list[Branch],
                   starts: list[np.ndarray | None], settings: SweepSettings, workers: int,
                   bar: Any) -> list[list[StepResult]]:
     ctx = multiprocessing.get_context("spawn")
     with ctx.Manager() as manager:
         q = manager.Queue()
         with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            futs = [pool.submit(run_branch, name, p, param, b.values, settings, b.warmup, s0, q)
+            futs = [pool.submit(run_branch, cls, p, param, b.values, settings, b.warmup, s0, q)
                     for b, s0 in zip(branches, starts)]
             pending = set(futs)
             while pending:
@@ -549,11 +582,11 @@ def _run_parallel(name: str, p: Any, param: str | None, branches: list[Branch],
             return [f.result() for f in futs]
 
 
-def _run_on(executor: Executor, name: str, p: Any, param: str | None, branches: list[Branch],
+def _run_on(executor: Executor, cls: type[SweepModel], p: Any, param: str | None, branches: list[Branch],
             starts: list[np.ndarray | None], settings: SweepSettings,
             bar: Any) -> list[list[StepResult]]:
     """The branches on a given executor (no progress queue across machines: per branch)."""
-    futs = [executor.submit(run_branch, name, p, param, b.values, settings, b.warmup, s0, None)
+    futs = [executor.submit(run_branch, cls, p, param, b.values, settings, b.warmup, s0, None)
             for b, s0 in zip(branches, starts)]
     size = {f: len(b.values) for f, b in zip(futs, branches)}
     for f in as_completed(futs):

@@ -180,7 +180,7 @@ def run_sweep(args: argparse.Namespace) -> int:
             from rotor_twin.integrate.cluster import dask_executor
 
             executor = stack.enter_context(dask_executor(args.dask, args.jobs))
-        result = bifurcation_sweep(model.name, values, param, params=params,
+        result = bifurcation_sweep(type(model), values, param, params=params,
                                    directions=directions, settings=settings,
                                    n_workers=args.jobs, chunks=args.chunks,
                                    progress=False if args.no_progress else None,
