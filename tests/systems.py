@@ -2,8 +2,8 @@
 
 Flows are integrated with scipy's DOP853 at tight tolerance (rtol 1e-10, atol 1e-12) so
 that the reference trajectories are accurate independently of the twin's own integrators.
-Every generator is deterministic (no random state). Other engineers may APPEND generators;
-do not change the signature or defaults of an existing one.
+Every generator is deterministic (no random state). Tests across the suite rely on the
+signatures and defaults of the generators: add new ones rather than change an existing one.
 
 References
 ----------
@@ -110,7 +110,7 @@ def forced_duffing(n_periods: int = 200, samples_per_period: int = 64, *, delta:
 
 
 # ---------------------------------------------------------------------------------------------
-# Compiled generators for long series (appended by the Lyapunov / 0-1 / dimension tests).
+# Compiled generators for long series (used by the Lyapunov, 0-1 and dimension tests).
 # Fixed-step RK4 with ``substeps`` steps per output sample; returns plain (n, d) arrays.
 # Accuracy is ample for attractor statistics (the invariant measures do not depend on the
 # integration error at these step sizes), and 10^5 samples take milliseconds.
