@@ -56,7 +56,8 @@ class SpeedProfile:
             if self.start is None or self.end is None:
                 raise ValueError("start: a ramp needs both start and end")
             if self.t_end <= self.t_start:
-                raise ValueError(f"t_end: must be > t_start ({self.t_start:g}) (got {self.t_end:g}) [s]")
+                raise ValueError(f"t_end: must be > t_start ({self.t_start:g}) "
+                                 f"(got {self.t_end:g}) [s]")
 
     def at(self, t: float, nominal: float) -> float:
         """Speed at simulation time ``t``."""
@@ -67,7 +68,8 @@ class SpeedProfile:
             return self.start
         if t >= self.t_end:
             return self.end
-        return self.start + (self.end - self.start) * (t - self.t_start) / (self.t_end - self.t_start)
+        frac = (t - self.t_start) / (self.t_end - self.t_start)
+        return self.start + (self.end - self.start) * frac
 
 
 @dataclass(frozen=True)
@@ -75,14 +77,21 @@ class SimulationSection:
     """Output rate, blocks, duration, pacing."""
 
     sample_rate: float = param(10000.0, unit="Hz", lo=1.0, hi=1e6, doc="output sample rate")
-    block_duration: float = param(0.05, unit="s", lo=1e-4, hi=10.0, doc="seconds per published block")
+    block_duration: float = param(0.05, unit="s", lo=1e-4, hi=10.0,
+                                  doc="seconds per published block")
     duration: float = param(20.0, unit="s", lo=0.0, lo_open=True, doc="simulated time")
-    settle_time: float = param(0.0, unit="s", lo=0.0, doc="integrated before publishing (transient)")
-    pacing: Literal["realtime", "fast"] = param("realtime", doc="paced to the wall clock, or as fast as possible")
-    speedup: float = param(1.0, lo=0.0, lo_open=True, hi=1e4, doc="simulated s per wall s when realtime")
-    joint_state_rate: float = param(50.0, unit="Hz", lo=0.0, hi=1000.0, doc="decimated JointState rate")
-    lyapunov_period: float = param(0.0, unit="s", lo=0.0, doc="model Lyapunov update period (0: off)")
-    lyapunov_duration: float = param(2.0, unit="s", lo=0.0, lo_open=True, doc="Benettin integration length")
+    settle_time: float = param(0.0, unit="s", lo=0.0,
+                               doc="integrated before publishing (transient)")
+    pacing: Literal["realtime", "fast"] = param(
+        "realtime", doc="paced to the wall clock, or as fast as possible")
+    speedup: float = param(1.0, lo=0.0, lo_open=True, hi=1e4,
+                           doc="simulated s per wall s when realtime")
+    joint_state_rate: float = param(50.0, unit="Hz", lo=0.0, hi=1000.0,
+                                    doc="decimated JointState rate")
+    lyapunov_period: float = param(0.0, unit="s", lo=0.0,
+                                   doc="model Lyapunov update period (0: off)")
+    lyapunov_duration: float = param(2.0, unit="s", lo=0.0, lo_open=True,
+                                     doc="Benettin integration length")
     initial_state: list[float] | None = param(None, doc="state vector; default: the model's")
 
 
@@ -91,9 +100,11 @@ class DiagnosticsSection:
     """Online diagnostics settings."""
 
     window: float = param(4.0, unit="s", lo=0.01, hi=3600.0, doc="sliding window length")
-    update_period: float = param(1.0, unit="s", lo=0.01, hi=600.0, doc="simulated s between updates")
+    update_period: float = param(1.0, unit="s", lo=0.01, hi=600.0,
+                                 doc="simulated s between updates")
     channels: list[str] = param([], doc="channels analysed (default: the first x-y position pair)")
-    poincare_shaft: str = param("", doc="keyphasor shaft for stroboscopic sections (default: first)")
+    poincare_shaft: str = param("",
+                                doc="keyphasor shaft for stroboscopic sections (default: first)")
     section: Literal["auto", "stroboscopic", "hyperplane"] = param(
         "auto", doc="Poincaré section: stroboscopic at the keyphasor, a hyperplane, or auto "
                     "(stroboscopic when the spectrum has a line at the keyphasor frequency, "
@@ -101,7 +112,8 @@ class DiagnosticsSection:
     resolution: float = param(0.0, unit="Hz", lo=0.0, doc="spectral line spacing (0: 2/window, "
                               "about three averaged Hann segments)")
     lyapunov_every: int = param(5, lo=1, hi=1000, doc="updates between λ_max / 0-1 estimates "
-                                "(the costliest analyses; in between the last estimate is reported)")
+                                "(the costliest analyses; in between the last estimate is "
+                                "reported)")
     lyapunov_min_samples: int = param(2000, lo=100, doc="samples needed before a λ estimate")
     embedding_every: int = param(6, lo=1, hi=1000, doc="λ estimates between fresh choices of the "
                                  "delay embedding (AMI + false neighbours; re-chosen sooner when "
@@ -159,7 +171,8 @@ def parse_scenario(text: str, source: str = "<string>",
         node[last] = value
     name = (data.get("model") or {}).get("name") if isinstance(data.get("model"), dict) else None
     if name is not None and name not in MODELS:
-        raise ConfigError(f"model.name: unknown model {name!r} (allowed: {', '.join(sorted(MODELS))})")
+        raise ConfigError(f"model.name: unknown model {name!r} "
+                          f"(allowed: {', '.join(sorted(MODELS))})")
     sc = build(Scenario, data, "")
     sc = dataclasses.replace(sc, source=source)
     sc.model_params()  # validate the model parameters now, before any node starts

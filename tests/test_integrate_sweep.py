@@ -1,4 +1,4 @@
-"""The bifurcation sweep utility: period detection, keyphasor strobing, continuation, CSV, parallel."""
+"""The bifurcation sweep: period detection, keyphasor strobing, continuation, CSV, parallel."""
 from __future__ import annotations
 
 import csv

@@ -12,7 +12,7 @@ __all__ = ["ramp_speed"]
 
 @njit(inline="always")
 def ramp_speed(t: float, t0: float, T: float, s0: float, s1: float) -> float:  # pragma: no cover
-    """Speed at ``t`` of a linear ramp from ``s0`` at ``t0`` to ``s1`` at ``t0 + T`` (``s1`` if T <= 0)."""
+    """Speed at ``t`` of a ramp from ``s0`` at ``t0`` to ``s1`` at ``t0 + T`` (``s1`` if T <= 0)."""
     if T <= 0.0:
         return s1
     return s0 + (s1 - s0) * (t - t0) / T

@@ -23,9 +23,9 @@ Parallelism: the work is split into *branches* (each direction, optionally cut i
 chunks that start from the model's initial state with an extra warm-up) and the branches run in
 a :class:`concurrent.futures.ProcessPoolExecutor` (spawn context), or in any
 ``concurrent.futures.Executor`` passed as ``executor``. Workers receive only the model class
-(pickled by reference), its params dataclass and plain settings and rebuild the model (numba functions are not
-pickled; each worker compiles the integrators once, a few seconds). On a cluster the branches
-go to Dask (:func:`rotor_twin.integrate.cluster.dask_executor`, ``rotor-twin sweep --dask
+(pickled by reference), its params dataclass and plain settings and rebuild the model (numba
+functions are not pickled; each worker loads or compiles the kernels once). On a cluster the
+branches go to Dask (:func:`rotor_twin.integrate.cluster.dask_executor`, ``rotor-twin sweep --dask
 ADDRESS``)::
 
     from rotor_twin.integrate.cluster import dask_executor
@@ -582,8 +582,8 @@ def _run_parallel(cls: type[SweepModel], p: Any, param: str | None, branches: li
             return [f.result() for f in futs]
 
 
-def _run_on(executor: Executor, cls: type[SweepModel], p: Any, param: str | None, branches: list[Branch],
-            starts: list[np.ndarray | None], settings: SweepSettings,
+def _run_on(executor: Executor, cls: type[SweepModel], p: Any, param: str | None,
+            branches: list[Branch], starts: list[np.ndarray | None], settings: SweepSettings,
             bar: Any) -> list[list[StepResult]]:
     """The branches on a given executor (no progress queue across machines: per branch)."""
     futs = [executor.submit(run_branch, cls, p, param, b.values, settings, b.warmup, s0, None)
