@@ -69,7 +69,8 @@ def simulate_to_bag(scenario: Scenario, out: str | Path, duration: float | None 
     if with_diagnostics:
         topics.append(T.DIAGNOSTICS)
     pipe = DiagnosticsPipeline(scenario.diagnostics, None) if with_diagnostics else None
-    with BagWriter(out, compression=compression, custom_data={"rotor_twin": "simulate", "scenario": scenario.scenario.name}) as bag:
+    custom = {"rotor_twin": "simulate", "scenario": scenario.scenario.name}
+    with BagWriter(out, compression=compression, custom_data=custom) as bag:
         for t in topics:
             bag.add_topic(t.name, t.msgtype, profile(t.qos))
         smsg = enc.scenario_msg()
@@ -145,7 +146,8 @@ def analyze_bag(path: str | Path, settings: DiagnosticsSection | None = None) ->
         if T.SIGNALS.name not in wanted:
             from rotor_twin.bag.errors import BagError
 
-            raise BagError(f"{path}: no {T.SIGNALS.name} topic (has: {', '.join(sorted(bag.topics))})")
+            raise BagError(f"{path}: no {T.SIGNALS.name} topic "
+                           f"(has: {', '.join(sorted(bag.topics))})")
         for m in bag.messages(wanted):
             if m.topic == T.SCENARIO.name:
                 try:

@@ -35,7 +35,8 @@ def read_until(proc: subprocess.Popen, text: str, timeout: float = 60.0) -> str:
 
 def child_pids(output: str) -> dict[str, int]:
     """``{kind: pid}`` from the launcher's 'started KIND (pid N)' lines."""
-    return {m.group(1): int(m.group(2)) for m in re.finditer(r"started (\w+) \(pid (\d+)\)", output)}
+    started = re.finditer(r"started (\w+) \(pid (\d+)\)", output)
+    return {m.group(1): int(m.group(2)) for m in started}
 
 
 def alive(pid: int) -> bool:

@@ -7,9 +7,17 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.typesys import Stores, get_typestore
 from std_msgs.msg import Float64MultiArray
 
-from rotor_twin_msgs_py import (ALL_TOPICS, PROFILES, ContractError, SignalBlock,
-                                block_to_rclpy, block_to_rosbags, decode_scenario,
-                                encode_scenario, msg_to_block)
+from rotor_twin_msgs_py import (
+    ALL_TOPICS,
+    PROFILES,
+    ContractError,
+    SignalBlock,
+    block_to_rclpy,
+    block_to_rosbags,
+    decode_scenario,
+    encode_scenario,
+    msg_to_block,
+)
 
 TS = get_typestore(Stores.ROS2_JAZZY)
 

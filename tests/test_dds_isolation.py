@@ -8,7 +8,6 @@ import threading
 import time
 
 import pytest
-
 from rosgraph import ROOT, launch
 
 pytestmark = pytest.mark.ros
@@ -21,7 +20,7 @@ def _sniff(stop: threading.Event, seen: list, lo_seen: list) -> None:
     while not stop.is_set():
         try:
             data, addr = s.recvfrom(65535)
-        except socket.timeout:
+        except TimeoutError:
             continue
         ifname = addr[0]
         # Ethernet (14 bytes) or cooked loopback frames: find the IPv4/IPv6 UDP payload

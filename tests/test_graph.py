@@ -60,7 +60,8 @@ def test_outside_subscriber_sees_continuous_stamped_blocks(run):
     assert t[-1] == pytest.approx(6.0, abs=dt / 2)  # simulation time, up to the duration
     assert len(t) >= 0.9 * 6.0 * 2000  # all blocks but possibly the very first reached us
     names = blocks[0].names
-    assert {"x_B", "y_B", "vx_B", "vy_B", "Fx_B", "Fy_B", "theta_rotor", "Omega_rotor"} <= set(names)
+    expected = {"x_B", "y_B", "vx_B", "vy_B", "Fx_B", "Fy_B", "theta_rotor", "Omega_rotor"}
+    assert expected <= set(names)
     y = np.concatenate([b.y for b in blocks])
     assert np.isfinite(y).all()
     x = y[:, names.index("x_B")]
@@ -132,8 +133,8 @@ def test_bag_reads_with_rosbags_and_mcap(run):
     n = 0
     for path in mcaps:
         with open(path, "rb") as fh:
-            for _, channel, _, decoded in make_reader(fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
-                    topics=["/rotor_twin/signals"]):
+            reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+            for _, _, _, decoded in reader.iter_decoded_messages(topics=["/rotor_twin/signals"]):
                 n += 1
                 assert decoded.layout.dim[1].label.startswith("t[s],")
     assert n == len(conns) or n > 0
@@ -144,9 +145,10 @@ def test_bad_scenario_fails_before_any_node_starts(tmp_path):
     cases = {
         "model:\n  name: warp_drive\nscenario: {name: x}\n": "model.name",
         "scenario: {name: x}\n": "model: missing required key",
-        "scenario: {name: x}\nmodel: {name: gear_coupling_rotor}\nsimulation: {sample_rate: fast}\n":
-            "simulation.sample_rate: must be a number",
-        "scenario: {name: x}\nmodel: {name: gear_coupling_rotor, params: {l2: -1.0}}\n": "model.params.l2",
+        "scenario: {name: x}\nmodel: {name: gear_coupling_rotor}\n"
+        "simulation: {sample_rate: fast}\n": "simulation.sample_rate: must be a number",
+        "scenario: {name: x}\nmodel: {name: gear_coupling_rotor, params: {l2: -1.0}}\n":
+            "model.params.l2",
     }
     for text, expected in cases.items():
         bad.write_text(text)

@@ -121,8 +121,8 @@ def _late_scenario_run(scenario_wait: float, send_scenario: bool):
     rclpy.init(context=ctx)
     node = rclpy.create_node("late_scenario_publisher", context=ctx)
     try:
-        pub_sig = node.create_publisher(Float64MultiArray, "/rotor_twin/signals",
-                                        QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE))
+        reliable = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
+        pub_sig = node.create_publisher(Float64MultiArray, "/rotor_twin/signals", reliable)
         pub_scn = node.create_publisher(String, "/rotor_twin/scenario", QoSProfile(
             depth=1, reliability=ReliabilityPolicy.RELIABLE,
             durability=DurabilityPolicy.TRANSIENT_LOCAL))

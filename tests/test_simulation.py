@@ -84,6 +84,7 @@ def test_ramp_speed_phase_and_keyphasor_follow_the_profile():
 def test_initial_state_of_wrong_length_is_a_config_error():
     from rotor_twin.errors import ConfigError
 
-    sc = parse_scenario(SCEN.replace("settle_time: 0.2}", "settle_time: 0.2, initial_state: [0.0, 1.0]}"))
+    sc = parse_scenario(SCEN.replace("settle_time: 0.2}",
+                                     "settle_time: 0.2, initial_state: [0.0, 1.0]}"))
     with pytest.raises(ConfigError, match="simulation.initial_state: needs"):
         Simulation(sc)
