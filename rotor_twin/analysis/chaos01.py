@@ -170,7 +170,7 @@ def _kc(phi: np.ndarray, c: np.ndarray, n_cut: int) -> np.ndarray:
     """K_c for each c (correlation of n with the modified MSD D_c(n), n = 1..n_cut).
 
     The c are processed in blocks whose (block, nfft) complex arrays stay below ~1 MB: the
-    numbers per c are those of :func:`_kc_reference` (each row is transformed on its own),
+    numbers per c are those of one block of all c (each row is transformed on its own),
     but the temporaries are reused from the heap instead of being freshly mapped (and
     page-faulted) at every call, which was half the cost of one 100 x 4096 call.
     """
@@ -199,7 +199,7 @@ def _oscillatory_term(c_bytes: bytes, n_cut: int) -> tuple[np.ndarray, np.ndarra
 
 
 def _kc_block(phi: np.ndarray, c: np.ndarray, n_cut: int, nfft: int) -> np.ndarray:
-    """:func:`_kc` for one block of c (the operations of :func:`_kc_reference`)."""
+    """:func:`_kc` for one block of c."""
     N = phi.size
     z, S2 = _translation(phi, c)
     n = np.arange(1, n_cut + 1)
@@ -219,23 +219,3 @@ def _correlation_with_n(D: np.ndarray, n: np.ndarray) -> np.ndarray:
     num = Dc @ xi
     den = np.sqrt(np.sum(Dc ** 2, axis=1) * np.sum(xi ** 2))
     return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
-
-
-def _kc_reference(phi: np.ndarray, c: np.ndarray, n_cut: int) -> np.ndarray:
-    """The original single-block :func:`_kc` (reference for the tests)."""
-    N = phi.size
-    # z_c(m) = sum_{j<=m} phi(j) exp(i j c), shape (len(c), N)
-    z, S2 = _translation(np.ascontiguousarray(phi, dtype=float),
-                         np.ascontiguousarray(c, dtype=float))
-    n = np.arange(1, n_cut + 1)
-    # sum_{j=1}^{N-n} |z(j+n) - z(j)|^2 = sum_{m>=n} |z(m)|^2 + sum_{m<N-n} |z(m)|^2
-    #                                     - 2 Re sum_m z(m+n) conj z(m)     (0-based m)
-    # lags 1..n_cut of a circular correlation of length >= N + n_cut are the linear ones
-    nfft = 1 << int(math.ceil(math.log2(N + n_cut)))
-    F = sfft.fft(z, nfft, axis=1)
-    R = sfft.ifft(np.conj(F) * F, axis=1)[:, 1: n_cut + 1]
-    tot = (S2[:, N][:, None] - S2[:, n]) + S2[:, N - n] - 2.0 * R.real
-    M = tot / (N - n)[None, :]
-    Ephi = phi.mean()
-    V = Ephi ** 2 * (1.0 - np.cos(np.outer(c, n))) / (1.0 - np.cos(c))[:, None]
-    return _correlation_with_n(M - V, n)

@@ -278,49 +278,6 @@ def label_combinations(peaks: SpectralPeaks | Sequence[float], bases: Mapping[st
                           ambiguity_margin, df)
 
 
-def _label_combinations_reference(peaks: SpectralPeaks | Sequence[float],
-                                  bases: Mapping[str, float], *,
-                                  base_uncertainty: Mapping[str, float] | float = 0.0,
-                                  max_order: int = 6, half_integer: bool = False,
-                                  tolerance_bins: float = 0.5, ambiguity_margin: float = 1.0,
-                                  resolution: float | None = None) -> CombinationLabels:
-    """The original per-line :func:`label_combinations` (reference for the tests)."""
-    f, a, u, df, onesided, names, fb, sb = _checked_inputs(
-        peaks, bases, base_uncertainty, max_order, half_integer, tolerance_bins,
-        ambiguity_margin, resolution)
-
-    coefs = _coefficient_grid(len(names), max_order + ambiguity_margin, half_integer)
-    pred = coefs @ fb
-    cx = _complexity(coefs)
-    spread = np.abs(coefs) @ sb
-    if onesided:
-        keep = pred > 0          # one representative of +-c
-        coefs, pred, cx, spread = coefs[keep], pred[keep], cx[keep], spread[keep]
-    labels = []
-    for fi, ai, ui in zip(f, a, u):
-        tol = np.sqrt((tolerance_bins * df) ** 2 + ui ** 2 + spread ** 2)
-        target = abs(fi) if onesided else fi
-        err = target - pred
-        hit = np.nonzero(np.abs(err) <= tol)[0]
-        hit = hit[cx[hit] <= max_order + ambiguity_margin + 1e-9]
-        if hit.size:
-            best = float(np.min(cx[hit]))
-        if hit.size == 0 or best > max_order + 1e-9:
-            labels.append(_line_label(fi, ai, None, None))
-            continue
-        near = hit[cx[hit] <= best + ambiguity_margin + 1e-9]
-        near = near[np.lexsort((np.abs(err[near]), cx[near]))]
-        cands = tuple(CombinationCandidate(label=_format(coefs[j], names),
-                                           coefficients=tuple(float(c) for c in coefs[j]),
-                                           predicted_frequency=float(pred[j]),
-                                           error_hz=float(err[j]), tolerance_hz=float(tol[j]),
-                                           complexity=float(cx[j])) for j in near)
-        labels.append(_line_label(fi, ai, cands,
-                                  _kind(coefs[near[0]]) if len(cands) == 1 else None))
-    return _labels_result(labels, names, fb, sb, max_order, half_integer, tolerance_bins,
-                          ambiguity_margin, df)
-
-
 # --------------------------------------------------------------------------------------
 # combination resonance
 # --------------------------------------------------------------------------------------

@@ -45,9 +45,9 @@ def _divergence_sums(YT, VT, ii, jj, ts, blk, n_blocks, k0, k1):  # pragma: no c
     inner loop runs over k on contiguous memory and is vectorised. The squared distances of up
     to ``_GROUP`` consecutive pairs of one block are multiplied and one logarithm is taken of
     the product (ln a + ln b = ln ab), when all of them lie in [_SAFE_LO, _SAFE_HI]; otherwise
-    (a zero distance, or an extreme one) each gets its own logarithm as in
-    :func:`_divergence_sums_reference`. The squared distances are bit-identical to the
-    reference's; the sums differ by round-off (~1e-15 relative).
+    (a zero distance, or an extreme one) each gets its own logarithm. The squared distances
+    are bit-identical to those of one logarithm per pair and step; the sums differ from its
+    by round-off (~1e-15 relative; tests/analysis/test_lyapunov_speed_paths.py).
     """
     m = YT.shape[0]
     n = k1 - k0
@@ -104,28 +104,6 @@ def _divergence_sums(YT, VT, ii, jj, ts, blk, n_blocks, k0, k1):  # pragma: no c
                         S[b, k] += 0.5 * math.log(a)
                         C[b, k] += 1.0
         p = end
-    return S, C
-
-
-@njit(cache=True)
-def _divergence_sums_reference(Y, V, ii, jj, ts, blk, n_blocks, k0, k1):  # pragma: no cover
-    """Reference for :func:`_divergence_sums`: one logarithm per pair and step, on (M, m) rows."""
-    m = Y.shape[1]
-    S = np.zeros((n_blocks, k1 - k0))
-    C = np.zeros((n_blocks, k1 - k0))
-    for p in range(ii.size):
-        i = ii[p]
-        j = jj[p]
-        t = ts[p]
-        b = blk[p]
-        for k in range(k0, k1):
-            acc = 0.0
-            for q in range(m):
-                d = Y[i + k, q] - Y[j + k, q] - t * V[j + k, q]
-                acc += d * d
-            if acc > 0.0:
-                S[b, k - k0] += 0.5 * math.log(acc)
-                C[b, k - k0] += 1.0
     return S, C
 
 

@@ -5,7 +5,7 @@ the nearest point more than ``theiler`` samples away in time. ``scipy.spatial.cK
 exclude the window inside its search, so a k-nearest query must ask for up to 2 theiler + 2
 candidates; the compiled k-d tree here tests the window (and ``min_distance``) inside the
 search instead, and hands the points it cannot settle uniquely to ``cKDTree``. The result is
-that of the k-nearest search alone, bit for bit (tests/test_lyapunov_speed_paths.py).
+that of the k-nearest search alone, bit for bit (tests/analysis/test_lyapunov_speed_paths.py).
 """
 from __future__ import annotations
 
@@ -54,8 +54,8 @@ def theiler_nearest_neighbors(points: np.ndarray, theiler: int,
     2. The rest: one ``cKDTree`` query with k = 3, settling a point whose first admissible
        candidate is not the last one returned and is strictly closer than the next (then it
        is the unique nearest admissible point, which every exact k-nearest search returns).
-    3. The rest (ties, repeats): :func:`_theiler_nearest_neighbors_reference`, the previous
-       implementation, k-nearest queries with k = 8, 32, 128, ....
+    3. The rest (ties, repeats): :func:`_theiler_nearest_growing_k`, k-nearest queries with
+       k = 8, 32, 128, ... until an admissible candidate is among them.
     """
     pts = np.asarray(points, dtype=float)
     if pts.ndim != 2:
@@ -284,7 +284,7 @@ def _kd_theiler_nearest(P, perm, Pp, start, end, dim, split, left, right, max_de
 
 def _theiler_tree_nearest(pts: np.ndarray, theiler: int, q: np.ndarray, tree: cKDTree | None,
                           min_distance: float) -> tuple[np.ndarray, np.ndarray]:
-    """Tiers 2 and 3 of :func:`theiler_nearest_neighbors` (k = 3 query, then the reference)."""
+    """Tiers 2 and 3 of :func:`theiler_nearest_neighbors` (k = 3 query, then growing k)."""
     M = pts.shape[0]
     if tree is None:
         tree = cKDTree(pts)
@@ -292,7 +292,7 @@ def _theiler_tree_nearest(pts: np.ndarray, theiler: int, q: np.ndarray, tree: cK
     dist = np.full(q.size, np.inf)
     k = min(3, M)
     if q.size == 0 or k < 2:
-        return _theiler_nearest_neighbors_reference(pts, theiler, q, tree, min_distance)
+        return _theiler_nearest_growing_k(pts, theiler, q, tree, min_distance)
     d, j = tree.query(pts[q], k=k)
     ok = (np.abs(j - q[:, None]) > theiler) & (d > min_distance) & (j < M)
     first = ok.argmax(axis=1)
@@ -303,20 +303,19 @@ def _theiler_tree_nearest(pts: np.ndarray, theiler: int, q: np.ndarray, tree: cK
     dist[settled] = d_first[settled]
     rest = np.flatnonzero(~settled)
     if rest.size:
-        nn[rest], dist[rest] = _theiler_nearest_neighbors_reference(pts, theiler, q[rest], tree,
+        nn[rest], dist[rest] = _theiler_nearest_growing_k(pts, theiler, q[rest], tree,
                                                                      min_distance)
     return nn, dist
 
 
-def _theiler_nearest_neighbors_reference(pts: np.ndarray, theiler: int, q: np.ndarray | None,
+def _theiler_nearest_growing_k(pts: np.ndarray, theiler: int, q: np.ndarray | None,
                                          tree: cKDTree | None,
                                          min_distance: float) -> tuple[np.ndarray, np.ndarray]:
     """Theiler-window nearest neighbours by k-nearest queries with k = 8, 32, 128, ...
 
     Repeated only for the points whose k candidates were all inadmissible (without
     ``min_distance``, k = 2 theiler + 2 always suffices), in chunks that bound the memory.
-    This was :func:`theiler_nearest_neighbors` itself; it now serves the points the faster
-    tiers do not settle, and the tests as the reference.
+    Tier 3 of :func:`theiler_nearest_neighbors`: the points the faster tiers do not settle.
     """
     M = pts.shape[0]
     if tree is None:

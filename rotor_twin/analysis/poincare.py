@@ -109,12 +109,12 @@ def _reference_scale(x: np.ndarray) -> float:
     if not (2 <= d < 8 and n > 0 and abs(x.strides[1]) < abs(x.strides[0])):
         # one column, or column-major data: numpy reduces along the memory axis (pairwise
         # summation) and is fast there; keep its numbers
-        return _reference_scale_reference(x)
+        return _reference_scale_numpy(x)
     return float(math.sqrt(_column_variance_sum(x)))
 
 
-def _reference_scale_reference(x: np.ndarray) -> float:
-    """The original numpy form of :func:`_reference_scale` (reference for the tests)."""
+def _reference_scale_numpy(x: np.ndarray) -> float:
+    """:func:`_reference_scale` by numpy (one column, column-major data, d >= 8)."""
     return float(np.sqrt(np.sum(np.var(x, axis=0))))
 
 

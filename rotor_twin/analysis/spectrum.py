@@ -97,18 +97,6 @@ _KERNEL_N_REF = 512
 on N to O(1/N^2))."""
 
 
-def _kernel_dtft(window_key, d: np.ndarray) -> np.ndarray:
-    """|W(d)| / W(0) of the reference window at offsets ``d`` [bins], summed directly (the
-    reference of the FFT tabulation in :func:`_kernel_on_grid`)."""
-    w = _window_array(window_key, _KERNEL_N_REF)
-    n = np.arange(_KERNEL_N_REF)
-    out = np.empty(d.size)
-    for i in range(0, d.size, 512):
-        ph = np.exp(-2j * np.pi * np.outer(d[i:i + 512], n) / _KERNEL_N_REF)
-        out[i:i + 512] = np.abs(ph @ w) / w.sum()
-    return out
-
-
 def _kernel_on_grid(window_key, step: int, d: np.ndarray) -> np.ndarray:
     """|W(d)| / W(0) at offsets ``d`` that are whole multiples of ``1 / step`` bins.
 
@@ -134,7 +122,7 @@ def _kernel_table(window_key) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
     The kernel of a periodic window in bin units is, to O(1/N^2), independent of N; a
     512-point reference window is used, transformed by one zero-padded FFT (the grid is
-    1/2000 bin; tests/test_analysis_spectrum.py compares it with the direct sum).
+    1/2000 bin; tests/analysis/test_analysis_speed_paths.py compares it with the direct sum).
     """
     d = _KERNEL_GRID
     step = _KERNEL_GRID_STEPS
@@ -312,24 +300,6 @@ def _welch(z: np.ndarray, fs: float, segment_length: int | None, resolution: flo
     if not onesided:
         power = sfft.fftshift(power)   # shifting the averaged power = averaging the shifted
     enbw = nseg * w2_sum / w_sum ** 2
-    return power, nseg, segs.shape[0], key, float(enbw)
-
-
-def _welch_reference(z: np.ndarray, fs: float, segment_length: int | None,
-                     resolution: float | None, overlap: float, window, detrend: str,
-                     onesided: bool):
-    """The original (uncached, out-of-place) :func:`_welch`, kept as the tests' reference."""
-    n = z.size
-    nseg = _segment_length(n, fs, segment_length, resolution)
-    segs = _detrended_segments(z, nseg, overlap, detrend)
-    key = _window_key(window)
-    w = _window_array(key, nseg)
-    if onesided:
-        spec = sfft.rfft(segs * w, axis=1)
-    else:
-        spec = sfft.fftshift(sfft.fft(segs * w, axis=1), axes=1)
-    power = np.mean(np.abs(spec) ** 2, axis=0) / w.sum() ** 2
-    enbw = nseg * np.sum(w ** 2) / w.sum() ** 2
     return power, nseg, segs.shape[0], key, float(enbw)
 
 

@@ -132,12 +132,6 @@ class RingBuffer:
             x = np.concatenate((self._x[start:], self._x[:start + n - self.capacity]))
         return WindowData(t=t, data=x, channels=self.channels)
 
-    def _last_reference(self, n: int | None = None) -> WindowData:
-        """The original fancy-indexed :meth:`last` (the tests' reference)."""
-        n = self._size if n is None else int(n)
-        n = min(n, self._size)
-        idx = (self._head - n + np.arange(n)) % self.capacity
-        return WindowData(t=self._t[idx].copy(), data=self._x[idx].copy(), channels=self.channels)
 
     def last_seconds(self, duration: float) -> WindowData:
         """Samples with t >= newest - duration, oldest first (a copy)."""

@@ -1,12 +1,14 @@
-"""The fast λ paths give the results of the reference implementations they replaced.
+"""The fast λ paths give the results of the oracles (tests/oracles/analysis.py).
 
-* ``theiler_nearest_neighbors`` (one k = 3 k-d tree query, the unsettled points handed to the
-  k = 8, 32, ... reference search) must return the same neighbours and distances as
-  ``_theiler_nearest_neighbors_reference`` alone, bit for bit, ties included.
+* ``theiler_nearest_neighbors`` (a compiled k-d tree search, one k = 3 cKDTree query, the
+  unsettled points handed to k = 8, 32, ... queries) must return the same neighbours and
+  distances as k-nearest queries alone (``theiler_nearest_knn``), bit for bit, ties included,
+  and the distances of a brute-force comparison with every point.
 * ``_divergence_sums`` (transposed points, one logarithm per group of pairs) must give the
-  same pair counts and the same log sums to round-off as ``_divergence_sums_reference``.
+  same pair counts and the same log sums to round-off as one logarithm per pair and step
+  (``divergence_sums_reference``).
 * ``largest_lyapunov`` / ``choose_embedding`` end to end: the same neighbours, embedding and
-  fit region, and the exponent to round-off, as with both reference functions patched in.
+  fit region, and the exponent to round-off, as with both oracles patched in.
 """
 from __future__ import annotations
 
@@ -14,12 +16,14 @@ import numpy as np
 import pytest
 
 import systems
+from oracles.analysis import (divergence_sums_reference, theiler_nearest_brute_force,
+                              theiler_nearest_knn)
 from rotor_twin.analysis import embedding as E
 from rotor_twin.analysis import lyapunov as L
 from rotor_twin.analysis import neighbors as N
 
-_NN_REF = N._theiler_nearest_neighbors_reference
-_SUMS_REF = L._divergence_sums_reference
+_NN_REF = theiler_nearest_knn
+_SUMS_REF = divergence_sums_reference
 
 
 def _assert_same_neighbours(P, theiler, query=None, min_distance=0.0):
@@ -29,6 +33,19 @@ def _assert_same_neighbours(P, theiler, query=None, min_distance=0.0):
     j0, d0 = _NN_REF(P, theiler, q, None, min_distance)
     np.testing.assert_array_equal(j, j0)
     np.testing.assert_array_equal(d, d0)
+    # independent of any tree: the nearest admissible distance over all points, checked on
+    # up to 400 query points spread over the set
+    rows = np.unique(np.linspace(0, j.size - 1, min(j.size, 400)).astype(np.int64))
+    qq = rows if q is None else q[rows]
+    bf, repeats = theiler_nearest_brute_force(P, theiler, qq, min_distance)
+    found = np.isfinite(d[rows])
+    np.testing.assert_allclose(d[rows][found], bf[found], rtol=1e-13, atol=0)
+    # no neighbour returned although one exists: only where exact repeats of the state outside
+    # the window fill the k <= 2 theiler + 2 candidates of the k-nearest search (the
+    # documented limit of min_distance = 0)
+    short = ~found & np.isfinite(bf)
+    assert min_distance == 0.0 or not short.any()
+    assert np.all(repeats[short] > 0)
     return j
 
 
@@ -69,22 +86,24 @@ def test_neighbours_of_a_chaotic_flow_and_a_random_cloud(monkeypatch):
     assert any(0 < n < M for M, n in calls) and (1500, 1500) in calls
 
 
-def test_neighbours_with_exact_ties_and_repeats_take_the_reference_path(monkeypatch):
+def test_neighbours_with_exact_ties_and_repeats_take_the_growing_k_path(monkeypatch):
     handed_over = []
+    growing_k = N._theiler_nearest_growing_k
+
     def counting_ref(pts, theiler, q, tree, min_distance):
         handed_over.append((pts.shape[0], q.size))
-        return _NN_REF(pts, theiler, q, tree, min_distance)
+        return growing_k(pts, theiler, q, tree, min_distance)
 
     # integer-valued series: many exactly equal distances (ties) between different states, and
     # exact repeats (distance 0, never admissible)
     x = np.random.default_rng(4).integers(0, 40, size=3000).astype(float)
     with monkeypatch.context() as mp:
-        mp.setattr(N, "_theiler_nearest_neighbors_reference", counting_ref)
+        mp.setattr(N, "_theiler_nearest_growing_k", counting_ref)
         for m in (1, 2, 3):
             Y = np.ascontiguousarray(E.delay_embed(x, m, 1))
             _assert_same_neighbours(Y, 3)
             _assert_same_neighbours(Y, 3, min_distance=1.5)  # repeats skipped: k grows past 3
-    # the k = 3 query settled some points and left the others to the reference search
+    # the k = 3 query settled some points and left the others to the growing-k search
     assert any(0 < n < M for M, n in handed_over)
     # a periodic signal sampled at exactly 100 samples per period: every state recurs
     t = np.arange(5000) * 0.01
@@ -122,7 +141,7 @@ def _pairs(Y, n_pairs, K, rng):
 
 
 @pytest.mark.parametrize("scale", [1.0, 1e-6, 1e-21, 1e20])
-def test_divergence_sums_match_the_reference(scale):
+def test_divergence_sums_match_one_log_per_pair(scale):
     rng = np.random.default_rng(5)
     x = _sampled_flow(4000) * scale
     Y = np.ascontiguousarray(E.delay_embed(x, 4, 8))
@@ -147,7 +166,7 @@ def test_divergence_sums_match_the_reference(scale):
 
 @pytest.fixture
 def reference_paths(monkeypatch):
-    """Patch the reference neighbour search and divergence sums into largest_lyapunov."""
+    """Patch the oracle neighbour search and divergence sums into largest_lyapunov."""
     def nn_ref(points, theiler, query=None, tree=None, min_distance=0.0):
         return _NN_REF(
             np.asarray(points, dtype=float), theiler,
@@ -179,7 +198,7 @@ def _cases():
 
 
 @pytest.mark.parametrize("name,x,dt,kw", _cases(), ids=[c[0] for c in _cases()])
-def test_largest_lyapunov_matches_the_reference_paths(reference_paths, name, x, dt, kw):
+def test_largest_lyapunov_matches_the_oracle_paths(reference_paths, name, x, dt, kw):
     r = L.largest_lyapunov(x, dt=dt, **kw)
     r0 = reference_paths(L.largest_lyapunov, x, dt=dt, **kw)
     assert (r.delay, r.dimension, r.theiler, r.n_pairs) == (r0.delay, r0.dimension, r0.theiler,
@@ -198,7 +217,7 @@ def test_largest_lyapunov_matches_the_reference_paths(reference_paths, name, x, 
         np.testing.assert_array_equal(r.embedding.fnn_fraction, r0.embedding.fnn_fraction)
 
 
-def test_choose_embedding_matches_the_reference_paths(reference_paths):
+def test_choose_embedding_matches_the_oracle_paths(reference_paths):
     x = systems.rossler_rk4(12_000, dt=0.1)[:, 0]
     e = E.choose_embedding(x)
     e0 = reference_paths(E.choose_embedding, x)

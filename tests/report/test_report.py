@@ -21,7 +21,7 @@ from rotor_twin.report.style import si_scale
 from rotor_twin_msgs_py import topics as T
 from rotor_twin_msgs_py.diagnostics import ERROR, OK, WARN, Status
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 

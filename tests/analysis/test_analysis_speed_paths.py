@@ -1,10 +1,11 @@
-"""Fast paths of the spectrum / Poincare / 0-1 / ring-buffer code against their references.
+"""Fast paths of the spectrum / Poincare / 0-1 / ring-buffer code against their oracles.
 
 Every faster exact replacement (cached windows, in-place FFTs, a point-wise running median, a
 compiled residue-class spread, a compiled variance, slice copies in the ring buffer) is
-compared here with the original algorithm, kept as a private reference function, on periodic,
-period-n, quasi-periodic and chaotic inputs: the numbers agree to ~1e-12 (in practice bit for
-bit) and the derived decisions (peaks, classifications) are the same.
+compared here with an oracle of tests/oracles/analysis.py (the original algorithm, or an
+exactly rounded sum) on periodic, period-n, quasi-periodic and chaotic inputs: the numbers
+agree to ~1e-12 (in practice bit for bit) and the derived decisions (peaks, classifications)
+are the same.
 """
 
 from __future__ import annotations
@@ -16,6 +17,9 @@ import numpy as np
 import pytest
 
 import systems
+from oracles.analysis import (group_spread_sequential, kc_reference, kernel_dtft,
+                              label_combinations_reference, reference_scale_exact,
+                              ring_buffer_last_reference, welch_reference)
 from rotor_twin.analysis import (amplitude_spectrum, classify_section, find_peaks, full_spectrum,
                                  stroboscopic_section)
 from rotor_twin.analysis import poincare as P
@@ -64,7 +68,7 @@ def test_welch_matches_reference(kind, window, detrend, overlap, seg):
     x, y = _signals()[kind]
     for z, onesided in ((x, True), (x + 1j * y, False)):
         new = S._welch(z, FS, seg, None, overlap, window, detrend, onesided)
-        ref = S._welch_reference(z, FS, seg, None, overlap, window, detrend, onesided)
+        ref = welch_reference(z, FS, seg, None, overlap, window, detrend, onesided)
         np.testing.assert_allclose(new[0], ref[0], rtol=RTOL, atol=0)
         assert new[1:4] == ref[1:4]
         assert new[4] == pytest.approx(ref[4], rel=RTOL)
@@ -114,8 +118,8 @@ def test_find_peaks_unchanged_by_the_caches(kind):
     again = find_peaks(amplitude_spectrum(x, FS, segment_length=4000))
     assert peaks == again
     # the reference spectrum gives the same lines
-    power, nseg, nsegs, key, enbw = S._welch_reference(x, FS, 4000, None, 0.5, "hann",
-                                                       "constant", True)
+    power, nseg, nsegs, key, enbw = welch_reference(x, FS, 4000, None, 0.5, "hann",
+                                                    "constant", True)
     amp = np.sqrt(power)
     amp[1:] *= 2.0
     amp[-1] /= 2.0
@@ -156,25 +160,27 @@ SECTIONS = ["p1", "p3", "qp", "small_torus", "spiral", "chaotic"]
 
 
 @pytest.mark.parametrize("layout", ["C", "F", "strided", "one_column", "four_columns"])
-def test_reference_scale_matches_numpy(layout):
+def test_reference_scale_matches_exact_sums(layout):
     t, x = _section_inputs()["chaotic"]
     wide = np.column_stack([t, x, x[:, ::-1] * 3.0, t])
     arr = {"C": np.ascontiguousarray(x), "F": np.asfortranarray(x), "strided": wide[:, 1:3],
            "one_column": x[:, :1], "four_columns": wide[:, 1:5]}[layout]
-    assert P._reference_scale(arr) == pytest.approx(P._reference_scale_reference(arr), rel=RTOL)
+    assert P._reference_scale(arr) == pytest.approx(reference_scale_exact(arr), rel=RTOL)
 
 
 @pytest.mark.parametrize("kind", SECTIONS)
 @pytest.mark.parametrize("method", ["cubic", "linear"])
-def test_group_spreads_match_per_n_loop(kind, method):
+def test_group_spreads_match_the_row_by_row_oracle(kind, method):
     t, x = _section_inputs()[kind]
     sec = stroboscopic_section(t, x, excitation_period=TP, method=method)
     pts = sec.points
     for p in (pts, pts[pts.shape[0] // 2:], pts[:, :1], np.column_stack([pts, 2.0 * pts[:, ::-1]]),
               np.column_stack([pts] * 4)):          # d = 2, 2, 1, 4, 8 (numpy order path)
         n_max = min(16, p.shape[0] // 5)
-        ref = np.array([P._group_spread(p, n)[0] for n in range(1, n_max + 1)])
+        ref = np.array([group_spread_sequential(p, n) for n in range(1, n_max + 1)])
         np.testing.assert_allclose(P._group_spreads(p, n_max), ref, rtol=RTOL, atol=0)
+        for n in range(1, n_max + 1):        # the per-n form the classification uses
+            assert P._group_spread(p, n)[0] == pytest.approx(ref[n - 1], rel=RTOL)
 
 
 def _fields(c):
@@ -183,13 +189,13 @@ def _fields(c):
 
 
 @pytest.mark.parametrize("kind", SECTIONS)
-def test_classification_matches_reference_path(kind, monkeypatch):
+def test_classification_matches_the_oracle_path(kind, monkeypatch):
     t, x = _section_inputs()[kind]
     sec = stroboscopic_section(t, x, excitation_period=TP)
     new = classify_section(sec)
     monkeypatch.setattr(P, "_group_spreads", lambda p, n_max: np.array(
-        [P._group_spread(p, n)[0] for n in range(1, n_max + 1)], dtype=float))
-    monkeypatch.setattr(P, "_reference_scale", P._reference_scale_reference)
+        [group_spread_sequential(p, n) for n in range(1, n_max + 1)], dtype=float))
+    monkeypatch.setattr(P, "_reference_scale", reference_scale_exact)
     sec_ref = stroboscopic_section(t, x, excitation_period=TP)
     assert sec_ref.reference_scale == pytest.approx(sec.reference_scale, rel=RTOL)
     ref = classify_section(sec_ref)
@@ -227,7 +233,7 @@ def test_kc_blocks_match_reference(kind, n_c, n):
     c = np.sort(np.random.default_rng(0).uniform(np.pi / 5, 4 * np.pi / 5, n_c))
     n_cut = n // 10
     new = C01._kc(phi, c, n_cut)
-    ref = C01._kc_reference(phi, c, n_cut)
+    ref = kc_reference(phi, c, n_cut)
     np.testing.assert_allclose(new, ref, rtol=RTOL, atol=1e-13)
     assert float(np.median(new)) == pytest.approx(float(np.median(ref)), rel=RTOL, abs=1e-13)
 
@@ -254,7 +260,7 @@ def test_label_combinations_match_reference(bases, half_integer):
     for freqs in (f, -f[:12], np.array([])):
         kw = dict(resolution=0.5, half_integer=half_integer, base_uncertainty=0.01)
         new = CB.label_combinations(freqs, bases, **kw)
-        ref = CB._label_combinations_reference(freqs, bases, **kw)
+        ref = label_combinations_reference(freqs, bases, **kw)
         assert repr(new) == repr(ref)      # repr: NaN amplitudes compare equal, floats exactly
     kinds = {lab.kind for lab in CB.label_combinations(f, bases, resolution=0.5).labels}
     assert "unexplained" in kinds and ({"harmonic", "ambiguous"} & kinds)
@@ -268,7 +274,7 @@ def test_label_combinations_on_spectral_peaks(kind):
     bases = {"fa": 37.3, "fb": 37.3 * (np.sqrt(2) - 1)}
     for kw in ({}, {"max_order": 6, "tolerance_bins": 0.2}):
         assert repr(CB.label_combinations(peaks, bases, **kw)) == \
-            repr(CB._label_combinations_reference(peaks, bases, **kw))
+            repr(label_combinations_reference(peaks, bases, **kw))
 
 
 # --------------------------------------------------------------------------------------
@@ -287,7 +293,7 @@ def test_ring_buffer_slices_match_fancy_indexing():
         buf.append(t, x)
         ref_t, ref_x = np.concatenate([ref_t, t])[-97:], np.concatenate([ref_x, x])[-97:]
         for n in (None, 0, 1, 10, 96, 97, 500):
-            w, r = buf.last(n), buf._last_reference(n)
+            w, r = buf.last(n), ring_buffer_last_reference(buf, n)
             np.testing.assert_array_equal(w.t, r.t)
             np.testing.assert_array_equal(w.data, r.data)
         np.testing.assert_array_equal(buf.last().t, ref_t)
@@ -311,8 +317,7 @@ def test_line_structure_with_cached_quantiles(kind, monkeypatch):
     monkeypatch.setattr(RG, "_chi2_median", lambda dof: stats.chi2.median(dof))
     monkeypatch.setattr(RG, "_explained_all", lambda f, f0s, *rest: [
         RG._explained(f, f0, *rest) for f0 in f0s])
-    monkeypatch.setattr(RG, "label_combinations", __import__(
-        "rotor_twin.analysis.combinations", fromlist=["x"])._label_combinations_reference)
+    monkeypatch.setattr(RG, "label_combinations", label_combinations_reference)
     ref = [line_structure(spec, peaks, forcing_frequency=ff) for ff in (None, 37.3)]
     assert repr(new) == repr(ref)
 
@@ -400,14 +405,14 @@ def test_window_kernel_tables_from_one_fft_equal_the_direct_sums(window):
     # reference window, against the direct DTFT sums they replaced
     key = S._window_key(window)
     d, k0, log_ratio = S._kernel_table(key)
-    np.testing.assert_allclose(k0, S._kernel_dtft(key, d), rtol=0, atol=1e-14)
-    kl, kr = S._kernel_dtft(key, 1.0 + d), S._kernel_dtft(key, 1.0 - d)
+    np.testing.assert_allclose(k0, kernel_dtft(key, d), rtol=0, atol=1e-14)
+    kl, kr = kernel_dtft(key, 1.0 + d), kernel_dtft(key, 1.0 - d)
     live = (kl > 1e-6) & (kr > 1e-6)  # away from exact nulls, where the log is round-off
     assert live.mean() > 0.99
     np.testing.assert_allclose(log_ratio[live], (np.log(kr) - np.log(kl))[live], rtol=0,
                                atol=1e-8)
     de, env, half_width = S._kernel_envelope(key)
-    k = S._kernel_dtft(key, de)
+    k = kernel_dtft(key, de)
     np.testing.assert_allclose(env, np.maximum.accumulate(k[::-1])[::-1], rtol=0, atol=1e-13)
     is_min = np.nonzero((k[1:-1] <= k[:-2]) & (k[1:-1] <= k[2:]))[0]
     assert half_width == pytest.approx(float(de[is_min[0] + 1]))
