@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import queue
 import threading
-from collections.abc import Iterable, Iterator
+from collections.abc import Generator, Iterable
 from typing import TypeVar
 
 T = TypeVar("T")
@@ -28,7 +28,8 @@ class _Raised:
         self.exc = exc
 
 
-def ahead(items: Iterable[T], depth: int = 2, *, name: str = "rotor-twin-ahead") -> Iterator[T]:
+def ahead(items: Iterable[T], depth: int = 2, *,
+          name: str = "rotor-twin-ahead") -> Generator[T, None, None]:
     """Yield ``items`` in order, computed up to ``depth`` items ahead in a background thread.
 
     An exception of the iterator is raised in the consumer at the item where it happened (the

@@ -10,14 +10,25 @@ from __future__ import annotations
 
 import json
 import os
+import time
+from collections.abc import Generator
+from contextlib import closing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from rclpy.serialization import serialize_message  # for the (rare) scenario and diagnostics
+
+from rotor_twin.ahead import ahead
+from rotor_twin.bag.reader import open_bag
+from rotor_twin.bag.writer import BagWriter
 from rotor_twin.config import DiagnosticsSection, Scenario
 from rotor_twin.pipeline import DiagnosticsPipeline, Update, settings_from_info
+from rotor_twin.progress import bar
+from rotor_twin.simulation import SimBlock, Simulation
+from rotor_twin.streams import StreamEncoder, stamp
 from rotor_twin_msgs_py import topics as T
-from rotor_twin_msgs_py.blocks import ContractError, decode_scenario, msg_to_block
+from rotor_twin_msgs_py.blocks import ContractError, SignalBlock, decode_scenario, msg_to_block
 from rotor_twin_msgs_py.cdr import ns as _ns
 from rotor_twin_msgs_py.diagnostics import to_rclpy
 from rotor_twin_msgs_py.qos import profile
@@ -46,17 +57,6 @@ def simulate_to_bag(scenario: Scenario, out: str | Path, duration: float | None 
     both in this thread; None (default): 2 when this process may run on more than one CPU,
     else 0. The bag's messages are the same either way.
     """
-    import time
-    from contextlib import closing
-
-    from rclpy.serialization import serialize_message  # for the (rare) scenario and diagnostics
-
-    from rotor_twin.ahead import ahead
-    from rotor_twin.bag.writer import BagWriter
-    from rotor_twin.simulation import Simulation
-    from rotor_twin.streams import StreamEncoder, stamp
-    from rotor_twin_msgs_py.blocks import SignalBlock
-
     if ahead_blocks is None:
         ahead_blocks = 2 if len(os.sched_getaffinity(0)) > 1 else 0
     elif isinstance(ahead_blocks, bool) or not isinstance(ahead_blocks, int) or ahead_blocks < 0:
@@ -78,9 +78,8 @@ def simulate_to_bag(scenario: Scenario, out: str | Path, duration: float | None 
             pipe.info = decode_scenario(smsg.data)
         bag.write(T.SCENARIO.name, 0, serialize_message(smsg))
         sim.settle()
-        from rotor_twin.progress import bar
-
-        blocks = ahead(sim.blocks(dur), ahead_blocks) if ahead_blocks else sim.blocks(dur)
+        blocks: Generator[SimBlock, None, None] = (
+            ahead(sim.blocks(dur), ahead_blocks) if ahead_blocks else sim.blocks(dur))
         # closing: on an error in this loop the model thread is stopped before the bag closes
         with bar(total=dur, unit="sim s", enabled=progress) as pbar, closing(blocks):
             for blk in blocks:
@@ -110,7 +109,8 @@ class AnalyzeResult:
 
     def transitions(self) -> list[dict[str, Any]]:
         """Flag raised / cleared events in time order."""
-        out, active = [], set()
+        out: list[dict[str, Any]] = []
+        active: set[str] = set()
         for u in self.updates:
             now = set(u.flags)
             for f in sorted(now - active):
@@ -136,8 +136,6 @@ class AnalyzeResult:
 
 def analyze_bag(path: str | Path, settings: DiagnosticsSection | None = None) -> AnalyzeResult:
     """Run the diagnostics pipeline over every signal block of a bag (no DDS)."""
-    from rotor_twin.bag.reader import open_bag
-
     info: dict[str, Any] = {}
     pipe: DiagnosticsPipeline | None = None
     updates: list[Update] = []

@@ -7,6 +7,7 @@ output, so a published run starts on the attractor.
 """
 from __future__ import annotations
 
+from collections.abc import Generator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -206,7 +207,7 @@ class Simulation:
         self.samples_out += len(t)
         return SimBlock(t=t, y=y, events=events, speed=self.speed_at(self.t))
 
-    def blocks(self, duration: float):
+    def blocks(self, duration: float) -> Generator[SimBlock, None, None]:
         """Yield blocks until ``duration`` seconds of simulation time are output."""
         total = int(round(duration * self.fs))
         done = 0
