@@ -11,6 +11,7 @@ MODELS: dict[str, str] = {
     "gear_pair": "rotor_twin.models.gear_pair:GearPair",
     "spiral_bevel": "rotor_twin.models.spiral_bevel:SpiralBevel",
     "dual_rotor": "rotor_twin.models.dual_rotor:DualRotor",
+    "jeffcott_rub": "rotor_twin.models.jeffcott_rub:JeffcottRub",
 }
 
 
