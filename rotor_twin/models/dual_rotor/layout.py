@@ -14,8 +14,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rotor_twin.models.dual_rotor.fe import (CASING, HP, LP, Assembly, Component, Disk, Section,
-                                             Support, assemble)
+from rotor_twin.models.dual_rotor.fe import (
+    CASING,
+    DOF_PER_NODE,
+    HP,
+    LP,
+    Assembly,
+    Component,
+    Disk,
+    Section,
+    Support,
+    assemble,
+)
 
 # paper node numbers (1-based), Sect. 2 / Fig. 1
 N_LP = 20
@@ -102,3 +112,9 @@ def disk_table(P) -> list[tuple[str, DiskData]]:
     for i, node in enumerate(HP_DISK_NODES[6:]):
         out.append((f"HPT{i + 1}", DiskData(node, P.m_hpt, P.r_hpt)))
     return out
+
+
+def rotor_xy_dofs() -> np.ndarray:
+    """(N_LP + N_HP, 2): the x and y DOF indices of every LP and HP rotor node (0-based)."""
+    nodes = np.arange(N_LP + N_HP)
+    return np.stack([DOF_PER_NODE * nodes, DOF_PER_NODE * nodes + 1], 1)

@@ -4,42 +4,42 @@ Y. Chen, L. Hou, R. Lin, Y. Wang, N. A. Saeed, Y. Chen, "Combination resonances 
 dual-rotor-bearing-casing system", Nonlinear Dynamics (2024). Eq. (1) M X'' + C X' + K X =
 F(X, t) on 71 nodes × 4 DOF = 284 DOF (Sect. 2), F = LP and HP unbalance + the Hertz force of
 the inter-shaft bearing. The structure is the reconstruction of :mod:`.layout` (the paper
-prints no dimensions); the time model is the modal reduction of :mod:`.reduction`. The full
-284-DOF matrices stay available (``assembly``, ``K_lin``) for the linear checks: whirl modes
-(:meth:`DualRotor.campbell` with ``reduced=False``) and unbalance response
-(:meth:`DualRotor.unbalance_response`); the full model has no time integrator here.
+prints no dimensions); the time model is the modal reduction of :mod:`.reduction`, its
+physics in :mod:`.equations` and its compiled integrators in :mod:`.kernel`. The full 284-DOF
+matrices stay available (``assembly``, ``K_lin``) for the linear studies of :mod:`.studies`
+(Campbell diagram, critical speeds, unbalance response); the full model has no time
+integrator here.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from rotor_twin.models.base import Block, Channel, DivergenceError, DrivetrainModel, Shaft
 from rotor_twin.models.dual_rotor import layout as L
-from rotor_twin.models.dual_rotor.bearing import cage_speed_ratio, hertz_force_numpy
+from rotor_twin.models.dual_rotor.equations import hertz_force
 from rotor_twin.models.dual_rotor.fe import DOF_PER_NODE, Assembly
-from rotor_twin.models.dual_rotor.linear import (StaticEquilibrium, WhirlModes, bearing_map,
-                                                 gravity_load, reference_stiffness,
-                                                 static_equilibrium, whirl_modes)
-from rotor_twin.models.dual_rotor.params import DualRotorParams
+from rotor_twin.models.dual_rotor.kernel import dr_benettin, dr_block
+from rotor_twin.models.dual_rotor.linear import (
+    CAMPBELL_GRID,
+    StaticEquilibrium,
+    bearing_map,
+    campbell_reduced,
+    critical_speed_crossings,
+    gravity_load,
+    reference_stiffness,
+    static_equilibrium,
+)
+from rotor_twin.models.dual_rotor.params import (
+    S_N15,
+    DualRotorParams,
+    KernelData,
+    kernel_data,
+    pack,
+)
 from rotor_twin.models.dual_rotor.reduction import ReducedBasis, reduce
-from rotor_twin.models.dual_rotor.kernel import KernelData, dr_benettin, dr_block
-from rotor_twin.models.dual_rotor.kernel import build as build_kernel
-from rotor_twin.models.dual_rotor.rhs import pack
-
-
-@dataclass(frozen=True)
-class CriticalSpeeds:
-    """Linear critical speeds: ω₁ where a forward whirl mode meets an excitation line."""
-
-    HP: np.ndarray          # ω₁ [rad/s] where ω₂ = λ ω₁ meets a forward mode (HP-excited)
-    LP: np.ndarray          # ω₁ [rad/s] where ω₁ meets a forward mode (LP-excited)
-    combination: np.ndarray  # ω₁ [rad/s] where 2ω₁ − ω₂ meets a forward mode
-    omega1: np.ndarray      # Campbell grid [rad/s]
-    freq: np.ndarray        # (grid, k) forward mode frequencies [rad/s]
 
 
 class DualRotor(DrivetrainModel):
@@ -51,6 +51,8 @@ class DualRotor(DrivetrainModel):
     params_type = DualRotorParams
     speed_parameter = "omega1"
     speed_unit = "rad/s"
+    strobe_channels: ClassVar[tuple[str, ...]] = ("x_LPT", "y_LPT")
+    """The LPT disk (node 19), the paper's response node (Sect. 4.2)."""
 
     def __init__(self, params: DualRotorParams | None = None) -> None:
         super().__init__(params if params is not None else DualRotorParams())
@@ -74,7 +76,7 @@ class DualRotor(DrivetrainModel):
                                  self.e_HPy])
         self.basis: ReducedBasis = reduce(asm.M, asm.K, asm.C, asm.G_L, asm.G_H, self.K_lin,
                                           P.n_modes, loads)
-        self.cage_ratio = cage_speed_ratio(P.lam, P.cage, P.r_in, P.R_out)
+        self.cage_ratio = P.cage_ratio
         self._channels, rows = self._build_channels()
         Phi = self.basis.Phi
         r = Phi.shape[1]
@@ -83,7 +85,8 @@ class DualRotor(DrivetrainModel):
         self._R_phys = rows                       # (n_lin, 2n) physical rows
         R = rows @ np.block([[Phi, Z], [Z, Phi]])  # (n_lin, 2r)
         T = self.B.T @ Phi
-        self._T = T
+        self.T: np.ndarray = T
+        """(2, r) T = BᵀΦ: the inter-shaft relative displacement Δ = T q."""
         b = self.basis
         self._p = pack(r, P.Nb, P.Cb, P.n_exp, P.delta0, P.lam, self.cage_ratio, P.U_LP,
                        P.phi_LP, P.U_HP, P.phi_HP, b.K, b.C, b.G_L, b.G_H, Phi.T @ self.f_g,
@@ -92,7 +95,7 @@ class DualRotor(DrivetrainModel):
         self._n_lin = R.shape[0]
         self._i_dx = self.channel_index("dx_IS")
         self._h = self.step_size()
-        self._kd: KernelData = build_kernel(
+        self._kd: KernelData = kernel_data(
             r, P.lam, self.cage_ratio, P.U_LP, P.phi_LP, P.U_HP, P.phi_HP, P.Cb, P.n_exp,
             P.delta0, P.Nb, b.K, b.C, b.G_L, b.G_H, Phi.T @ self.f_g,
             Phi.T @ self.e_LPx, Phi.T @ self.e_LPy, Phi.T @ self.e_HPx, Phi.T @ self.e_HPy, T, R)
@@ -196,12 +199,34 @@ class DualRotor(DrivetrainModel):
         """RK4 substeps per output interval ``dt`` (from :meth:`step_size`)."""
         return max(1, int(math.ceil(dt / self._h - 1e-9)))
 
-    def initial_state(self) -> np.ndarray:
-        """Static equilibrium under gravity (cage-averaged contact), at rest, angles 0."""
+    def packed(self) -> np.ndarray:
+        """A copy of the flat parameter vector (:func:`.params.pack`: header slots ``H_*``, then
+        the reduced matrices); the compiled kernels read the same numbers laid out for speed
+        (:class:`.params.KernelData`)."""
+        return self._p.copy()
+
+    def equilibrium(self, speed: float | None = None) -> np.ndarray:
+        """Static equilibrium under gravity (cage-averaged contact), at rest, angles 0.
+
+        The static loads do not depend on the speed, so neither does the state (``speed`` is
+        accepted for the interface); with g = 0 it is the zero state.
+        """
         y = np.zeros(self.n_state)
         Phi = self.basis.Phi
         y[:self.r] = Phi.T @ (self.assembly.M @ self.static.u)
         return y
+
+    def initial_state(self) -> np.ndarray:
+        """The static equilibrium (:meth:`equilibrium`)."""
+        return self.equilibrium()
+
+    def strobe_period(self, speed: float) -> float:
+        """One LP revolution 2π/|ω₁| [s] (the driven shaft).
+
+        At λ = 1.2 with the paper's cage the response repeats after 10 LP revolutions (every
+        line is a multiple of ω₁/10): a periodic orbit shows as 10 points per period.
+        """
+        return super().strobe_period(speed)
 
     def to_physical(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(u, u') of the 284 DOFs from a reduced state (or states, shape (2r+3, k))."""
@@ -212,9 +237,9 @@ class DualRotor(DrivetrainModel):
                 speed0: float, speed1: float) -> Block:
         """Integrate one block with the model's compiled RK4 (:meth:`substeps` steps per sample).
 
-        :func:`.kernel.dr_block` takes the same RK4 steps as the shared ``rk4_block`` driving
-        :func:`.rhs.dr_rhs` / :func:`.rhs.dr_out` and reproduces it to round-off, ~4x faster
-        (fused vectorised matrix products, see :mod:`.kernel`). The angular acceleration
+        :func:`.kernel.dr_block` takes the same RK4 steps as the shared ``rk4_block`` and
+        reproduces it on an element-wise right-hand side to round-off, ~4x faster (fused
+        vectorised matrix products, see :mod:`.kernel`). The angular acceleration
         s' = (speed1 − speed0)/(n dt) of the block enters the tangential unbalance term. Raises
         :class:`DivergenceError` on non-finite states or when |Δ| of the inter-shaft bearing
         exceeds ``x_max``.
@@ -236,8 +261,9 @@ class DualRotor(DrivetrainModel):
         if good < n_samples:
             raise DivergenceError(self.name, float(t[good]), "non-finite state")
         if big[0] >= 0:
-            raise DivergenceError(self.name, float(t[big[0]]),
-                                  f"|Δ| of the inter-shaft bearing > x_max = {self.params.x_max:g} m")
+            raise DivergenceError(
+                self.name, float(t[big[0]]),
+                f"|Δ| of the inter-shaft bearing > x_max = {self.params.x_max:g} m")
         if y is not state:
             state[:] = y
         return Block(t=t, y=Y)
@@ -254,79 +280,33 @@ class DualRotor(DrivetrainModel):
         return {"f_LP": f1, "f_HP": self.params.lam * f1, "f_cage": fc,
                 "f_VC": self.params.Nb * fc}
 
-    def campbell(self, omega1: np.ndarray, k: int = 8, reduced: bool = True) -> list[WhirlModes]:
-        """Damped whirl modes of the linearised system on a grid of ω₁ (ω₂ = λ ω₁).
-
-        ``reduced`` uses the reduced matrices (fast); otherwise the full 284-DOF ones.
-        """
-        out = []
-        lam = self.params.lam
-        if reduced:
-            b = self.basis
-            Kr = b.K + self._T.T @ self.K_b_lin @ self._T
-            rxy = self._rotor_xy_reduced()
-            for w in np.atleast_1d(omega1):
-                C = b.C + w * b.G_L + lam * w * b.G_H
-                out.append(_modes_with_projection(b.M, C, Kr, w, rxy, k))
-            return out
-        asm = self.assembly
-        rxy = self._rotor_xy()
-        for w in np.atleast_1d(omega1):
-            C = asm.C + w * asm.G_L + lam * w * asm.G_H
-            out.append(whirl_modes(asm.M, C, self.K_lin, float(w), rxy, k))
-        return out
-
-    def _rotor_xy(self) -> np.ndarray:
-        nodes = np.arange(L.N_LP + L.N_HP)
-        return np.stack([DOF_PER_NODE * nodes, DOF_PER_NODE * nodes + 1], 1)
-
-    def _rotor_xy_reduced(self) -> np.ndarray:
-        rxy = self._rotor_xy()
-        return np.stack([self.basis.Phi[rxy[:, 0]], self.basis.Phi[rxy[:, 1]]], 0)
-
-    def critical_speeds(self, omega1: np.ndarray | None = None, k: int = 6) -> CriticalSpeeds:
-        """Linear critical speeds at the model's λ: crossings of forward whirl modes with the
-        excitation lines ω₂ = λω₁ (HP unbalance), ω₁ (LP unbalance) and 2ω₁ − ω₂ (the paper's
-        dominant line of C2), by linear interpolation on a Campbell grid (default 100–300
-        rad/s, 2 rad/s; reduced matrices, which match the full ones to < 0.1 %, see tests).
-        """
-        grid = np.arange(100.0, 300.01, 2.0) if omega1 is None else np.asarray(omega1, float)
-        modes = self.campbell(grid, k=3 * k)
-        F = np.full((len(grid), k), np.nan)
-        for i, wm in enumerate(modes):
-            f = wm.freq[wm.forward > 0.5][:k]
-            F[i, :len(f)] = f
-        lam = self.params.lam
-
-        def cross(line):
-            res = []
-            for j in range(k):
-                g = F[:, j] - line
-                for i in range(len(grid) - 1):
-                    if np.isfinite(g[i]) and np.isfinite(g[i + 1]) and g[i] * g[i + 1] <= 0 \
-                            and g[i] != g[i + 1]:
-                        res.append(grid[i] - g[i] * (grid[i + 1] - grid[i]) / (g[i + 1] - g[i]))
-            return np.array(sorted(res))
-
-        return CriticalSpeeds(HP=cross(lam * grid), LP=cross(grid),
-                              combination=cross((2.0 - lam) * grid), omega1=grid, freq=F)
-
     def natural_frequencies(self) -> dict[str, float]:
         """Linear critical speeds [Hz, of ω₁] and the forward modes at the nominal ω₁ [Hz].
 
         ``crit_HP_1`` is the first ω₁/2π at which ω₂ crosses a forward mode (the paper's P1),
-        ``crit_LP_1`` the first LP crossing (P2); ``f_fw_i`` the forward whirl frequencies.
+        ``crit_LP_1`` the first LP crossing (P2); ``f_fw_i`` the forward whirl frequencies
+        (reduced Campbell diagram, :func:`.studies.critical_speeds`).
         """
-        cs = self.critical_speeds()
+        lam = self.params.lam
+        Kr, rxy = self.linear_reduced()
+        cs = critical_speed_crossings(
+            CAMPBELL_GRID, campbell_reduced(self.basis, Kr, lam, CAMPBELL_GRID, rxy, 18), lam, 6)
         out: dict[str, float] = {}
         if cs.HP.size:
             out["crit_HP_1"] = float(cs.HP[0] / (2 * math.pi))
         if cs.LP.size:
             out["crit_LP_1"] = float(cs.LP[0] / (2 * math.pi))
-        wm = self.campbell(np.array([self.nominal_speed]), k=12)[0]
+        wm = campbell_reduced(self.basis, Kr, lam, np.array([self.nominal_speed]), rxy, 12)[0]
         for i, f in enumerate(wm.freq[wm.forward > 0.5][:4]):
             out[f"f_fw_{i + 1}"] = float(f / (2 * math.pi))
         return out
+
+    def linear_reduced(self) -> tuple[np.ndarray, np.ndarray]:
+        """(K_r + TᵀK̄_bT, Φ rows of the rotor nodes' (x, y)): the reduced linearised stiffness
+        (bearing at ``W_ref``) and the projection that tells forward from backward whirl."""
+        Kr = self.basis.K + self.T.T @ self.K_b_lin @ self.T
+        rxy = L.rotor_xy_dofs()
+        return Kr, np.stack([self.basis.Phi[rxy[:, 0]], self.basis.Phi[rxy[:, 1]]], 0)
 
     def lyapunov(self, state: np.ndarray, t0: float, duration: float, speed: float) -> float:
         """Largest Lyapunov exponent [1/s] of the reduced model (Benettin, analytic Jacobian).
@@ -356,39 +336,13 @@ class DualRotor(DrivetrainModel):
             state[:] = y
         return float(lam)
 
-    def unbalance_response(self, omega1: float, reduced: bool = True) -> dict[str, complex]:
-        """Linear steady unbalance response (bearing linearised at ``W_ref``), complex amplitudes.
-
-        Solves (K_lin − ω² M + iω C(ω₁)) X = U ω² (e_x − i e_y) for the LP unbalance (ω = ω₁)
-        and the HP unbalance (ω = ω₂), x = Re(X e^{iωt}); returns the x amplitudes at the LPT disk
-        and of the inter-shaft relative displacement: ``LPT_LP``, ``IS_LP``, ``LPT_HP``, ``IS_HP``.
-        With ``reduced`` the reduced matrices are used, else the full 284-DOF ones (the
-        reduction check of the tests and the doc).
-        """
-        P = self.params
-        lam = P.lam
-        iL = DOF_PER_NODE * (L.NODE_LPT - 1)
-        out = {}
-        for tag, w, U, ex, ey in (("LP", omega1, P.U_LP, self.e_LPx, self.e_LPy),
-                                  ("HP", lam * omega1, P.U_HP, self.e_HPx, self.e_HPy)):
-            f = U * w**2 * (ex - 1j * ey)
-            if reduced:
-                b = self.basis
-                Kr = b.K + self._T.T @ self.K_b_lin @ self._T
-                C = b.C + omega1 * b.G_L + lam * omega1 * b.G_H
-                q = np.linalg.solve(Kr - w**2 * b.M + 1j * w * C, b.Phi.T @ f)
-                X = b.Phi @ q
-            else:
-                a = self.assembly
-                C = a.C + omega1 * a.G_L + lam * omega1 * a.G_H
-                X = np.linalg.solve(self.K_lin - w**2 * a.M + 1j * w * C, f)
-            out[f"LPT_{tag}"] = complex(X[iL])
-            out[f"IS_{tag}"] = complex(self.B[:, 0] @ X)
-        return out
-
-    # ------------------------------------------------------------------ references
+    # ------------------------------------------------------------------ baseline
     def rhs_numpy(self, t: float, y: np.ndarray, speed: float | None = None) -> np.ndarray:
-        """Pure-numpy reduced right-hand side (reference for benchmarks; constant speed)."""
+        """dy/dt of the reduced Eq. (1) with numpy matrix products, at constant speed.
+
+        The baseline of the benchmarks (``scipy.integrate.solve_ivp`` on a numpy right-hand
+        side); the bearing force is :func:`.equations.hertz_force`.
+        """
         P = self.params
         s = self.nominal_speed if speed is None else speed
         b = self.basis
@@ -396,20 +350,19 @@ class DualRotor(DrivetrainModel):
         y = np.asarray(y, dtype=float)
         q, qd = y[:r], y[r:2 * r]
         th1, th2, thc = y[2 * r], y[2 * r + 1], y[2 * r + 2]
-        d = self._T @ q
-        Fx, Fy = hertz_force_numpy(d[0], d[1], thc, P.Cb, P.n_exp, P.delta0, P.Nb)
+        d = self.T @ q
+        sc = self._kd.sc
+        Fx, Fy, _ = hertz_force(float(d[0]), float(d[1]), math.cos(thc), math.sin(thc), P.Cb,
+                                P.n_exp, P.delta0, bool(sc[S_N15] != 0.0), self._kd.ball)
         w2 = P.lam * s
         Phi = b.Phi
         f = Phi.T @ self.f_g
-        f = f + P.U_LP * s**2 * (np.multiply.outer(Phi.T @ self.e_LPx, np.cos(th1 + P.phi_LP))
-                                 + np.multiply.outer(Phi.T @ self.e_LPy, np.sin(th1 + P.phi_LP)))
-        f = f + P.U_HP * w2**2 * (np.multiply.outer(Phi.T @ self.e_HPx, np.cos(th2 + P.phi_HP))
-                                  + np.multiply.outer(Phi.T @ self.e_HPy, np.sin(th2 + P.phi_HP)))
-        F = np.stack([np.asarray(Fx), np.asarray(Fy)])
-        qdd = f - self._T.T @ F - b.K @ q - (b.C + s * b.G_L + w2 * b.G_H) @ qd
-        ones = np.ones_like(np.asarray(th1, dtype=float))
-        return np.concatenate([qd, qdd, np.stack([s * ones, w2 * ones,
-                                                  self.cage_ratio * s * ones])])
+        f = f + P.U_LP * s**2 * (Phi.T @ self.e_LPx * math.cos(th1 + P.phi_LP)
+                                 + Phi.T @ self.e_LPy * math.sin(th1 + P.phi_LP))
+        f = f + P.U_HP * w2**2 * (Phi.T @ self.e_HPx * math.cos(th2 + P.phi_HP)
+                                  + Phi.T @ self.e_HPy * math.sin(th2 + P.phi_HP))
+        qdd = f - self.T.T @ np.array([Fx, Fy]) - b.K @ q - (b.C + s * b.G_L + w2 * b.G_H) @ qd
+        return np.concatenate([qd, qdd, [s, w2, self.cage_ratio * s]])
 
     def describe(self) -> dict[str, Any]:
         """Contract description plus the reduction size."""
@@ -418,19 +371,3 @@ class DualRotor(DrivetrainModel):
         d["full_dofs"] = self.assembly.n
         return d
 
-
-def _modes_with_projection(M, C, K, w, rxy_phi, k) -> WhirlModes:
-    """Reduced-space eigenmodes, forward/backward judged on the physical rotor nodes."""
-    r = M.shape[0]
-    A = np.block([[np.zeros((r, r)), np.eye(r)], [-K, -C]])  # M = I
-    lam, V = np.linalg.eig(A)
-    keep = (lam.imag > 1e-3 * np.abs(lam) + 1e-6) & (-lam.real < 0.9 * np.abs(lam))
-    lam, V = lam[keep], V[:r, keep]
-    order = np.argsort(lam.imag)
-    lam, V = lam[order][:k], V[:, order][:, :k]
-    a = rxy_phi[0] @ V
-    bb = rxy_phi[1] @ V
-    fw = (np.abs(a + 1j * bb) ** 2).sum(0)
-    bw = (np.abs(a - 1j * bb) ** 2).sum(0)
-    return WhirlModes(omega1=float(w), freq=lam.imag, zeta=-lam.real / np.abs(lam),
-                      forward=fw / (fw + bw), shapes=V)

@@ -1,14 +1,16 @@
-"""Compiled right-hand side, outputs and Jacobian of the modally reduced Eq. (1).
+"""Reference implementations of the dual rotor's reduced Eq. (1) (Chen, Hou et al. 2024).
 
-State y = (q (r), q' (r), θ₁, θ₂, θ_c): modal coordinates, their rates, the LP and HP shaft
-angles and the cage angle. The driven speed s is ω₁; ω₂ = λ s (Sect. 2), ω_c = κ_c s with
-κ_c = (1 + λ)/2 (Sect. 4.4) or the kinematic ratio. Everything is packed into one float64
-vector ``p`` (see :func:`pack`), so the functions fit the shared ``rk4_block``/``benettin``.
+Written element by element, independently of the fused layout of
+``rotor_twin.models.dual_rotor.equations``: the Hertz bearing with the ball angles by rotation
+recurrence (``hertz_force``, ``hertz_force_jac``, ``hertz_force_dtheta``) and in numpy
+(``hertz_force_numpy``), and the right-hand side, outputs and Jacobian ``dr_rhs``, ``dr_out``,
+``dr_jac`` on the flat vector ``DualRotor.packed()`` (slots ``H_*`` of
+``rotor_twin.models.dual_rotor.params``) for the shared ``rk4_block`` / ``benettin``.
 
     q'' = Φᵀ f_g + Φᵀ f_u(θ₁, θ₂, s, s') − Tᵀ F(T q, θ_c) − K_r q − (C_r + s G_L + λ s G_H) q'
 
-with T = Bᵀ Φ (2 × r) mapping q to the inter-shaft relative displacement Δ = u_LP − u_HP, and
-the unbalance load U (s² cos(θ+φ) − s' sin(θ+φ), s² sin(θ+φ) + s' cos(θ+φ)) at the disk.
+    δ_j = Δx cos θ_j + Δy sin θ_j − δ₀,    θ_j = θ_c + 2π (j−1)/N_b,
+    F = C_b Σ_j H(δ_j) δ_j^n (cos θ_j, sin θ_j).
 """
 from __future__ import annotations
 
@@ -17,35 +19,136 @@ import math
 import numpy as np
 from numba import njit
 
-from rotor_twin.models.dual_rotor.bearing import (hertz_force, hertz_force_dtheta,
-                                                  hertz_force_jac)
+from rotor_twin.models.dual_rotor.params import (
+    H_ACC,
+    H_CAGE,
+    H_CB,
+    H_D0,
+    H_LAM,
+    H_N,
+    H_NB,
+    H_NLIN,
+    H_OC,
+    H_OFG,
+    H_OGH,
+    H_OGL,
+    H_OK,
+    H_OR,
+    H_OT,
+    H_OUHX,
+    H_OUHY,
+    H_OULX,
+    H_OULY,
+    H_PH,
+    H_PL,
+    H_R,
+    H_UH,
+    H_UL,
+)
 
-# header slots of the packed parameter vector
-H_R, H_NB, H_CB, H_N, H_D0, H_LAM, H_CAGE, H_UL, H_PL, H_UH, H_PH, H_ACC, H_NLIN = range(13)
-H_OK, H_OC, H_OGL, H_OGH, H_OFG, H_OULX, H_OULY, H_OUHX, H_OUHY, H_OT, H_OR = range(13, 24)
-HEADER = 32
-N_NONLIN_OUT = 8  # Fx_IS, Fy_IS, nc_IS, theta_LP, theta_HP, theta_cage, Omega_LP, Omega_HP
+__all__ = ["H_ACC", "dr_jac", "dr_out", "dr_rhs", "hertz_force", "hertz_force_dtheta",
+           "hertz_force_jac", "hertz_force_numpy"]
+
+@njit(cache=True)
+def hertz_force(dx: float, dy: float, theta_c: float, Cb: float, n_exp: float,
+                delta0: float, Nb: int, out: np.ndarray) -> int:  # pragma: no cover
+    """Write (F_x, F_y) into ``out[0:2]``; return the number of balls in contact."""
+    fx = 0.0
+    fy = 0.0
+    nc = 0
+    dth = 2.0 * math.pi / Nb
+    cd = math.cos(dth)
+    sd = math.sin(dth)
+    c = math.cos(theta_c)
+    s = math.sin(theta_c)
+    for j in range(Nb):
+        if j > 0:  # rotate (c, s) by 2π/N_b (no trig in the loop)
+            c, s = c * cd - s * sd, s * cd + c * sd
+        d = dx * c + dy * s - delta0
+        if d > 0.0:
+            f = Cb * d**n_exp
+            fx += f * c
+            fy += f * s
+            nc += 1
+    out[0] = fx
+    out[1] = fy
+    return nc
 
 
-def pack(r: int, Nb: int, Cb: float, n_exp: float, delta0: float, lam: float, cage: float,
-         U_LP: float, phi_LP: float, U_HP: float, phi_HP: float, K: np.ndarray, C: np.ndarray,
-         GL: np.ndarray, GH: np.ndarray, fg: np.ndarray, uLx: np.ndarray, uLy: np.ndarray,
-         uHx: np.ndarray, uHy: np.ndarray, T: np.ndarray, R: np.ndarray) -> np.ndarray:
-    """Pack scalars and reduced matrices into the flat vector read by the compiled functions."""
-    blocks = [K, C, GL, GH, fg, uLx, uLy, uHx, uHy, T, R]
-    sizes = [b.size for b in blocks]
-    p = np.zeros(HEADER + sum(sizes))
-    p[H_R], p[H_NB], p[H_CB], p[H_N], p[H_D0] = r, Nb, Cb, n_exp, delta0
-    p[H_LAM], p[H_CAGE] = lam, cage
-    p[H_UL], p[H_PL], p[H_UH], p[H_PH] = U_LP, phi_LP, U_HP, phi_HP
-    p[H_ACC] = 0.0
-    p[H_NLIN] = R.shape[0]
-    off = HEADER
-    for slot, b in zip(range(H_OK, H_OR + 1), blocks):
-        p[slot] = off
-        p[off:off + b.size] = np.ascontiguousarray(b, dtype=np.float64).ravel()
-        off += b.size
-    return p
+@njit(cache=True)
+def hertz_force_jac(dx: float, dy: float, theta_c: float, Cb: float, n_exp: float,
+                    delta0: float, Nb: int, out: np.ndarray,
+                    J: np.ndarray) -> int:  # pragma: no cover
+    """Force as :func:`hertz_force` and its 2x2 derivative ∂F/∂Δ into ``J``."""
+    fx = 0.0
+    fy = 0.0
+    jxx = 0.0
+    jxy = 0.0
+    jyy = 0.0
+    nc = 0
+    dth = 2.0 * math.pi / Nb
+    cd = math.cos(dth)
+    sd = math.sin(dth)
+    c = math.cos(theta_c)
+    s = math.sin(theta_c)
+    for j in range(Nb):
+        if j > 0:
+            c, s = c * cd - s * sd, s * cd + c * sd
+        d = dx * c + dy * s - delta0
+        if d > 0.0:
+            dn1 = d**(n_exp - 1.0)
+            f = Cb * dn1 * d
+            fx += f * c
+            fy += f * s
+            kk = Cb * n_exp * dn1
+            jxx += kk * c * c
+            jxy += kk * c * s
+            jyy += kk * s * s
+            nc += 1
+    out[0] = fx
+    out[1] = fy
+    J[0, 0] = jxx
+    J[0, 1] = jxy
+    J[1, 0] = jxy
+    J[1, 1] = jyy
+    return nc
+
+
+@njit(cache=True)
+def hertz_force_dtheta(dx: float, dy: float, theta_c: float, Cb: float, n_exp: float,
+                       delta0: float, Nb: int, out: np.ndarray) -> None:  # pragma: no cover
+    """∂(F_x, F_y)/∂θ_c into ``out[0:2]`` (tangent dynamics with respect to the cage angle)."""
+    gx = 0.0
+    gy = 0.0
+    dth = 2.0 * math.pi / Nb
+    cd = math.cos(dth)
+    sd = math.sin(dth)
+    c = math.cos(theta_c)
+    s = math.sin(theta_c)
+    for j in range(Nb):
+        if j > 0:
+            c, s = c * cd - s * sd, s * cd + c * sd
+        d = dx * c + dy * s - delta0
+        if d > 0.0:
+            dn1 = d**(n_exp - 1.0)
+            dd = -dx * s + dy * c
+            a = Cb * n_exp * dn1 * dd
+            f = Cb * dn1 * d
+            gx += a * c - f * s
+            gy += a * s + f * c
+    out[0] = gx
+    out[1] = gy
+
+
+def hertz_force_numpy(dx, dy, theta_c, Cb: float, n_exp: float, delta0: float, Nb: int):
+    """Vectorised (numpy) reference of :func:`hertz_force`; returns (F_x, F_y)."""
+    dx = np.asarray(dx, dtype=float)
+    dy = np.asarray(dy, dtype=float)
+    th = np.asarray(theta_c, dtype=float)[..., None] + 2 * np.pi * np.arange(Nb) / Nb
+    c, s = np.cos(th), np.sin(th)
+    d = dx[..., None] * c + dy[..., None] * s - delta0
+    f = Cb * np.where(d > 0, np.maximum(d, 0.0) ** n_exp, 0.0)
+    return (f * c).sum(-1), (f * s).sum(-1)
 
 
 @njit(cache=True)

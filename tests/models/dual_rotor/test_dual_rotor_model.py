@@ -8,18 +8,18 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
+from oracles.dual_rotor import dr_jac, dr_rhs, hertz_force_numpy
 from rotor_twin.config import build, load_scenario
 from rotor_twin.errors import ConfigError
 from rotor_twin.models.base import DivergenceError
 from rotor_twin.models.dual_rotor import DualRotor, DualRotorParams
-from rotor_twin.models.dual_rotor.bearing import (hertz_force_dtheta, hertz_force_jac,
-                                                  hertz_force_numpy)
-from rotor_twin.models.dual_rotor.fe import (CASING, LP, Component, Disk, Section, Support,
-                                             assemble)
-from rotor_twin.models.dual_rotor.rhs import dr_jac, dr_rhs
+from rotor_twin.models.dual_rotor.equations import hertz_force, hertz_tangent
+from rotor_twin.models.dual_rotor.fe import CASING, LP, Component, Disk, Section, Support, assemble
+from rotor_twin.models.dual_rotor.params import ball_table
+from rotor_twin.models.dual_rotor.studies import campbell, critical_speeds, unbalance_response
 from rotor_twin.models.registry import model_class
 
-CONFIG = Path(__file__).resolve().parents[1] / "config"
+CONFIG = Path(__file__).resolve().parents[3] / "config"
 
 
 @pytest.fixture(scope="module")
@@ -84,6 +84,21 @@ def test_gyroscopic_sign_forward_whirl_stiffens():
 
 
 # ------------------------------------------------------------------------ bearing
+def hertz_force_jac(dx, dy, th, Cb, n, d0, Nb, f, J):
+    """equations.hertz_tangent in the (out, J) form: force into f, ∂F/∂Δ into J; balls in
+    contact (equations.hertz_force)."""
+    ball = ball_table(Nb)
+    c, s = math.cos(th), math.sin(th)
+    f[0], f[1], J[0, 0], J[0, 1], J[1, 1], _, _ = hertz_tangent(dx, dy, c, s, Cb, n, d0, ball)
+    J[1, 0] = J[0, 1]
+    return hertz_force(dx, dy, c, s, Cb, n, d0, n == 1.5, ball)[2]
+
+
+def hertz_force_dtheta(dx, dy, th, Cb, n, d0, Nb, g):
+    """∂F/∂θ_c of equations.hertz_tangent into g."""
+    g[:] = hertz_tangent(dx, dy, math.cos(th), math.sin(th), Cb, n, d0, ball_table(Nb))[5:]
+
+
 def test_hertz_force_numpy_jacobian_and_clearance():
     Cb, n, d0, Nb = 1e10, 1.5, 4e-6, 13
     f = np.empty(2)
@@ -113,7 +128,7 @@ def test_hertz_force_numpy_jacobian_and_clearance():
 # ------------------------------------------------------------------------ calibration
 def test_linear_critical_speeds_meet_the_paper_resonances(model):
     """P1 (HP-excited) at ω₁ ≈ 160 rad/s, P2 (LP-excited) at ω₁ ≈ 190 rad/s (Sect. 4.1)."""
-    cs = model.critical_speeds()
+    cs = critical_speeds(model)
     assert model.assembly.n == 284  # 71 nodes x 4 DOF (Sect. 2)
     assert cs.HP[0] == pytest.approx(160.0, abs=3.0)
     assert cs.LP[0] == pytest.approx(190.0, abs=3.0)
@@ -125,13 +140,13 @@ def test_linear_critical_speeds_meet_the_paper_resonances(model):
 
 # ------------------------------------------------------------------------ reduction
 def test_reduced_eigenfrequencies_and_unbalance_response_match_full_model(model):
-    r = model.campbell(np.array([190.0]), k=10)[0]
-    f = model.campbell(np.array([190.0]), k=10, reduced=False)[0]
+    r = campbell(model, np.array([190.0]), k=10)[0]
+    f = campbell(model, np.array([190.0]), k=10, reduced=False)[0]
     assert np.max(np.abs(r.freq / f.freq - 1)) < 1e-3
     assert np.allclose(r.zeta, f.zeta, rtol=0.02, atol=2e-4)
     for w in (160.0, 190.0, 205.7):
-        a = model.unbalance_response(w)
-        b = model.unbalance_response(w, reduced=False)
+        a = unbalance_response(model, w)
+        b = unbalance_response(model, w, reduced=False)
         for k in a:
             assert abs(a[k] / b[k] - 1) < 5e-3, (w, k)
 
@@ -176,10 +191,10 @@ def test_rhs_numpy_and_jacobian_agree_with_compiled(model):
     y[-3:] = [0.4, 1.1, 2.0]
     dy = np.empty_like(y)
     s = 205.7
-    p = model._p
+    p = model.packed()
     dr_rhs(0.0, y, s, p, dy)
     assert dy == pytest.approx(model.rhs_numpy(0.0, y, s), rel=1e-9, abs=1e-9 * np.abs(dy).max())
-    T = model._T  # push the inter-shaft bearing into contact for the Jacobian check
+    T = model.T  # push the inter-shaft bearing into contact for the Jacobian check
     q_contact = np.linalg.lstsq(T, np.array([8e-6, 3e-6]), rcond=None)[0]
     y[:model.r] += q_contact
     J = np.empty((len(y), len(y)))
@@ -226,6 +241,7 @@ def test_scenario_C2_is_periodic_and_carries_2w1_minus_w2(model):
     sc = load_scenario(CONFIG / "dual_rotor_combination_C2.yaml")
     m = sc.make_model()
     w = sc.speed.value
+    assert w is not None  # a constant-speed scenario
     blk, y = _run(m, w, w, sc.simulation.settle_time, 2.0)
     th = blk.y[:, m.channel_index("theta_LP")]
     ks = np.arange(-40, 41)
@@ -253,6 +269,7 @@ def test_scenario_ramp_200_210_shows_2w1_minus_w2_throughout():
     the largest line of the LPT displacement besides ω₁ and ω₂, and grows towards 210 rad/s."""
     sc = load_scenario(CONFIG / "dual_rotor_ramp_200_210.yaml")
     m = sc.make_model()
+    assert sc.speed.start is not None and sc.speed.end is not None  # a ramp scenario
     blk, _ = _run(m, sc.speed.start, sc.speed.end, sc.simulation.settle_time,
                   sc.simulation.duration)
     fs = sc.simulation.sample_rate

@@ -1,9 +1,9 @@
 """The dual rotor's dedicated RK4 kernel (kernel.dr_block) reproduces the shared rk4_block path.
 
-The reference is the path ``DualRotor.advance`` took before issue #7: the shared
-``rotor_twin.integrate.rk4.rk4_block`` driving ``rhs.dr_rhs`` / ``rhs.dr_out`` with the packed
-vector ``model._p``. Both take the same RK4 steps at the same stage speeds, so outputs and
-states must agree to round-off (the kernel only reorders sums).
+The reference is the shared ``rotor_twin.integrate.rk4.rk4_block`` driving the element-wise
+oracle ``oracles.dual_rotor.dr_rhs`` / ``dr_out`` with the flat vector ``model.packed()``. Both
+take the same RK4 steps at the same stage speeds, so outputs and states must agree to
+round-off (the kernel only reorders sums).
 """
 from __future__ import annotations
 
@@ -12,20 +12,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from oracles.dual_rotor import H_ACC, dr_jac, dr_out, dr_rhs
+from oracles.rk4 import benettin, rk4_block
 from rotor_twin.config import load_scenario
-from rotor_twin.integrate.rk4 import benettin, rk4_block
 from rotor_twin.models.base import DivergenceError
 from rotor_twin.models.dual_rotor import DualRotor, DualRotorParams
-from rotor_twin.models.dual_rotor.rhs import H_ACC, dr_jac, dr_out, dr_rhs
 
-CONFIG = Path(__file__).resolve().parents[1] / "config"
+CONFIG = Path(__file__).resolve().parents[3] / "config"
 TOL = 1e-9
 
 
 def _old_advance(m: DualRotor, y: np.ndarray, t0: float, n: int, dt: float, s0: float,
                  s1: float) -> np.ndarray:
-    """The pre-#7 advance: shared generic RK4 with dr_rhs / dr_out (outputs; y in place)."""
-    p = m._p.copy()
+    """The shared generic RK4 with the oracle dr_rhs / dr_out (outputs; y in place)."""
+    p = m.packed()
     p[H_ACC] = (s1 - s0) / (n * dt)
     Y = np.empty((n, len(m.channels)))
     good = rk4_block(dr_rhs, dr_out, y, float(t0), float(dt), int(n), m.substeps(dt), p,
@@ -149,7 +149,7 @@ def test_lyapunov_kernel_reproduces_the_shared_benettin(params):
     n = 1500
     v0 = np.zeros(m.n_state)
     v0[:2 * m.r] = 1.0
-    p = m._p.copy()
+    p = m.packed()
     p[H_ACC] = 0.0
     ya = y0.copy()
     lam_old, ok = benettin(dr_rhs, dr_jac, ya, 0.0, h, n, 50, p, w, v0)
