@@ -14,8 +14,8 @@ statistics and the chunk-size check are updated exactly as the stock code does. 
 record (schemas, channels, chunks, indexes, summary) is still written by the stock writer.
 The chunk's message indexes are :class:`PackedMessageIndex` records, which write themselves in
 one ``struct.pack`` instead of two calls per entry. The bytes written are identical to the
-stock writer's (tested in tests/test_bag_mcap_records.py by writing the same messages through
-both).
+stock writer's (tested in tests/bag/test_bag_mcap_records.py by writing the same messages
+through both).
 
 The override reads three private attributes of the stock writer (``_Writer__chunk_builder``,
 ``_Writer__statistics``, ``_Writer__chunk_size``) and calls ``_Writer__finalize_chunk``; the
@@ -25,7 +25,7 @@ constructor checks that they exist, so an mcap release that renames them fails l
 from __future__ import annotations
 
 import struct
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from itertools import chain
 from typing import Any
 
@@ -55,6 +55,12 @@ class PackedMessageIndex(MessageIndex):
 
 class LeanWriter(Writer):
     """``mcap.writer.Writer`` whose chunked message path packs each record in one call."""
+
+    # the private members of mcap 1.6's Writer that the message path uses (checked below)
+    _Writer__chunk_builder: Any
+    _Writer__statistics: Any
+    _Writer__chunk_size: int
+    _Writer__finalize_chunk: Callable[[], None]
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)

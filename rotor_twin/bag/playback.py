@@ -21,13 +21,15 @@ import math
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, Protocol, cast
 
 from rotor_twin.bag.errors import PlaybackError
-from rotor_twin.bag.reader import BagMessage
+from rotor_twin.bag.interfaces import BagMessage
 
 
 class _MessageSource(Protocol):
+    """What :func:`schedule` reads of an open bag (:class:`~rotor_twin.bag.reader.BagReader`)."""
+
     start_ns: int | None
     end_ns: int | None
 
@@ -106,27 +108,29 @@ def schedule(source: _MessageSource | Callable[[], Iterable[BagMessage]] | Seque
     """
     opt = options or PlaybackOptions()
     topics = set(opt.topics) if opt.topics is not None else None
-    reader = source if hasattr(source, "messages") and hasattr(source, "start_ns") else None
+    is_reader = hasattr(source, "messages") and hasattr(source, "start_ns")
     bag_end: int | None = None
-    if reader is not None:
+    if is_reader:
+        reader = cast(_MessageSource, source)
         bag_start_ns = reader.start_ns if bag_start_ns is None else bag_start_ns
         bag_end = reader.end_ns
     elif not callable(source):
-        if iter(source) is source:  # an iterator: one pass only
+        msgs = cast("Sequence[BagMessage] | Iterator[BagMessage]", source)
+        if iter(msgs) is msgs:  # an iterator: one pass only
             if opt.loop:
                 raise PlaybackError("loop needs a bag, a sequence or a function returning the "
                                     "messages (an iterator can be played only once)")
-            first = next(source, None)  # type: ignore[call-overload]
+            first = next(iter(msgs), None)  # (iter of an iterator is itself)
             if first is None:
                 raise PlaybackError("nothing to play: the source holds no messages")
-            source = [first, *source]  # type: ignore[list-item]
-        stamps = [m.timestamp_ns for m in source]  # type: ignore[union-attr]
+            source = msgs = [first, *msgs]
+        stamps = [m.timestamp_ns for m in msgs]
         if not stamps:
             raise PlaybackError("nothing to play: the source holds no messages")
         bag_start_ns = min(stamps) if bag_start_ns is None else bag_start_ns
         bag_end = max(stamps)
     elif bag_start_ns is None:
-        first = next(iter(source()), None)  # type: ignore[operator]
+        first = next(iter(source()), None)
         if first is None:
             raise PlaybackError("nothing to play: the source holds no messages")
         bag_start_ns = first.timestamp_ns

@@ -33,10 +33,23 @@ from pathlib import Path
 from typing import Any
 
 from rotor_twin.bag.errors import BagError, UnsupportedBagError
-from rotor_twin.bag.reader import BagReader, ReadReport, _McapSource, _SqliteSalvage, open_bag
-from rotor_twin.bag.writer import (METADATA_FILE, REPAIR_KEY, REPAIR_LOSSLESS_KEY, STATE_KEY,
-                                   STATE_REPAIRED, BagWriter, FileEntry, TopicEntry,
-                                   bag_metadata, jazzy_typestore, write_metadata)
+from rotor_twin.bag.interfaces import ReadReport
+from rotor_twin.bag.metadata import (
+    METADATA_FILE,
+    REPAIR_KEY,
+    REPAIR_LOSSLESS_KEY,
+    STATE_KEY,
+    STATE_REPAIRED,
+    FileEntry,
+    TopicEntry,
+    bag_metadata,
+    write_metadata,
+)
+from rotor_twin.bag.reader import BagReader, open_bag
+from rotor_twin.bag.storage_mcap import McapSource
+from rotor_twin.bag.storage_sqlite3 import SqliteSalvage
+from rotor_twin.bag.typestore import jazzy_typestore
+from rotor_twin.bag.writer import BagWriter
 
 
 def _metadata_of(bag: BagReader, custom: dict[str, str]) -> dict[str, Any]:
@@ -44,7 +57,7 @@ def _metadata_of(bag: BagReader, custom: dict[str, str]) -> dict[str, Any]:
     topics = [TopicEntry(t.name, t.msgtype, t.qos_profiles, t.type_hash, t.message_count)
               for t in bag.topics.values()]
     src = bag._source
-    if isinstance(src, _McapSource):
+    if isinstance(src, McapSource):
         files = [FileEntry(f.name, f.start_ns or 0, f.end_ns or 0, sum(f.counts.values()))
                  for f in src.files]
     else:  # sqlite3: rosbags gives no per-file split of the counts
@@ -119,7 +132,7 @@ def repair_bag(path: str | os.PathLike[str], *, output: str | os.PathLike[str] |
     ``reindex``; the original is kept as ``<file>.damaged``), and ``metadata.yaml`` is
     rebuilt from the files (an existing one is kept as ``metadata.yaml.orig``).
 
-    The returned :class:`~rotor_twin.bag.reader.ReadReport` describes the bag *before* the
+    The returned :class:`~rotor_twin.bag.interfaces.ReadReport` describes the bag *before* the
     repair: how many messages survived and what was wrong. Raises a one-line ``BagError`` for
     what cannot be repaired (not a bag, no messages at all, compressed bags in place).
     """
@@ -147,14 +160,14 @@ def repair_bag(path: str | os.PathLike[str], *, output: str | os.PathLike[str] |
             raise UnsupportedBagError(f"{bag_dir}: in-place repair of a "
                                       f"{bag.meta.compression_mode}-compressed bag is not "
                                       "supported: pass output= to write a repaired copy")
-        if isinstance(bag._source, _SqliteSalvage):
+        if isinstance(bag._source, SqliteSalvage):
             raise UnsupportedBagError(f"{bag_dir}: in-place repair of a damaged sqlite3 bag is "
                                       "not supported: pass output= to write the salvaged "
                                       "messages into a new (MCAP) bag")
         report = _drain(bag)
         custom = dict(bag.meta.custom) if bag.meta is not None else {}
         damaged = []
-        if reindex and isinstance(bag._source, _McapSource):
+        if reindex and isinstance(bag._source, McapSource):
             damaged = [f.path for f in bag._source.files
                        if not f.indexed or not f.complete or f.read_damaged]
     for fpath in damaged:

@@ -32,28 +32,31 @@ import threading
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any
 
-import yaml
+from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, IndexType
 
 from rotor_twin.bag.errors import BagTopicError, BagWriterError
+from rotor_twin.bag.mcap_records import LeanWriter
+from rotor_twin.bag.metadata import (
+    STATE_COMPLETE,
+    STATE_KEY,
+    STATE_RECORDING,
+    FileEntry,
+    TopicEntry,
+    bag_metadata,
+    dump_yaml,
+    qos_profiles_v9,
+    qos_yaml,
+    write_metadata,
+)
+from rotor_twin.bag.spool import Spool
+from rotor_twin.bag.typestore import jazzy_typestore
 from rotor_twin_msgs_py.qos import QosSpec
 
-#: ``custom_data`` key that says whether the recorder closed the bag.
-STATE_KEY = "rotor_twin.state"
-STATE_RECORDING = "recording"
-STATE_COMPLETE = "complete"
-STATE_REPAIRED = "repaired"
-#: ``custom_data`` keys of a repaired bag: what was wrong, and whether every message survived.
-REPAIR_KEY = "rotor_twin.repair"
-REPAIR_LOSSLESS_KEY = "rotor_twin.repair_lossless"
-METADATA_FILE = "metadata.yaml"
-ROSBAG2_VERSION = 9
-ROS_DISTRO = "jazzy"
 COMPRESSIONS = ("none", "lz4")
-
-_typestore: Any = None
 
 
 def _which(i: int, batch: list) -> str:
@@ -64,192 +67,13 @@ def _which(i: int, batch: list) -> str:
     return f"; message {i} of {len(batch)}, topic {getattr(t, 'name', t)}"
 
 
-def jazzy_typestore() -> Any:
-    """The shared rosbags type store of ROS 2 Jazzy's standard messages (built once)."""
-    global _typestore
-    if _typestore is None:
-        from rosbags.typesys import Stores, get_typestore
-
-        _typestore = get_typestore(Stores.ROS2_JAZZY)
-    return _typestore
-
-
 def _library_id() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
+    """The MCAP header's library string: this package's version and the mcap writer's."""
     try:
         mine = version("rotor-twin")
     except PackageNotFoundError:  # pragma: no cover - running from a source tree
         mine = "0"
-    from mcap.writer import LIBRARY_IDENTIFIER
-
     return f"rotor-twin/{mine}; {LIBRARY_IDENTIFIER}"
-
-
-# --------------------------------------------------------------------------- metadata.yaml
-
-
-def qos_profiles_v9(qos: Sequence[QosSpec]) -> list[dict[str, Any]]:
-    """``offered_qos_profiles`` entries (rosbag2 v9 layout) for the given profiles."""
-    from rosbags.rosbag2.metadata import dump_qos_v9
-
-    return [dict(d) for d in dump_qos_v9([q.to_rosbags() for q in qos])]
-
-
-def qos_yaml(profiles: list[dict[str, Any]]) -> str:
-    """The YAML text rosbag2 stores in an MCAP channel's ``offered_qos_profiles``."""
-    if not profiles:
-        return ""
-    return _dump_yaml(profiles).strip()
-
-
-_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
-"""libyaml's emitter where PyYAML has it (10x faster than the pure-Python one; the metadata
-file is rewritten at every flush of a recording)."""
-
-
-def _dump_yaml(data: Any) -> str:
-    return yaml.dump(data, Dumper=_DUMPER, default_flow_style=False, sort_keys=False)
-
-
-@dataclass(frozen=True)
-class TopicEntry:
-    """One topic as recorded in ``metadata.yaml``."""
-
-    name: str
-    msgtype: str
-    qos_profiles: tuple[dict[str, Any], ...]
-    type_hash: str
-    message_count: int
-
-
-@dataclass(frozen=True)
-class FileEntry:
-    """One storage file of a bag with its message count and time range (ns)."""
-
-    path: str
-    start_ns: int
-    end_ns: int
-    message_count: int
-
-
-def bag_metadata(storage: str, files: Sequence[FileEntry], topics: Sequence[TopicEntry],
-                 custom_data: Mapping[str, str] | None = None,
-                 compression_mode: str = "", compression_format: str = "") -> dict[str, Any]:
-    """The ``metadata.yaml`` content (rosbag2 version 9) as a plain dict."""
-    counted = [f for f in files if f.message_count]
-    start = min((f.start_ns for f in counted), default=0)
-    end = max((f.end_ns for f in counted), default=0)
-    count = sum(f.message_count for f in files)
-    return {"rosbag2_bagfile_information": {
-        "version": ROSBAG2_VERSION,
-        "storage_identifier": storage,
-        "duration": {"nanoseconds": max(0, end - start)},
-        "starting_time": {"nanoseconds_since_epoch": start},
-        "message_count": count,
-        "topics_with_message_count": [
-            {"topic_metadata": {"name": t.name, "type": t.msgtype,
-                                "serialization_format": "cdr",
-                                "offered_qos_profiles": [dict(q) for q in t.qos_profiles],
-                                "type_description_hash": t.type_hash},
-             "message_count": t.message_count} for t in topics],
-        "compression_format": compression_format,
-        "compression_mode": compression_mode,
-        "relative_file_paths": [f.path for f in files],
-        "files": [{"path": f.path,
-                   "starting_time": {"nanoseconds_since_epoch": f.start_ns if f.message_count else 0},
-                   "duration": {"nanoseconds": max(0, f.end_ns - f.start_ns)},
-                   "message_count": f.message_count} for f in files],
-        "custom_data": dict(custom_data) if custom_data else None,
-        "ros_distro": ROS_DISTRO,
-    }}
-
-
-def write_metadata(bag_dir: str | os.PathLike[str], metadata: Mapping[str, Any],
-                   fsync: bool = False) -> Path:
-    """Write ``metadata.yaml`` atomically (temporary file, then rename); return its path."""
-    path = Path(bag_dir) / METADATA_FILE
-    tmp = path.with_name(METADATA_FILE + ".tmp")
-    text = _dump_yaml(dict(metadata))
-    with open(tmp, "w", encoding="utf-8") as f:
-        f.write(text)
-        if fsync:
-            f.flush()
-            os.fsync(f.fileno())
-    os.replace(tmp, path)
-    return path
-
-
-# --------------------------------------------------------------------------- the MCAP sink
-
-
-def _provisional_end() -> bytes:
-    """``DataEnd`` + ``Footer`` (no summary) + magic: makes the bytes so far a valid MCAP."""
-    from mcap.data_stream import RecordBuilder
-    from mcap.records import DataEnd, Footer
-    from mcap.writer import MCAP0_MAGIC
-
-    rb = RecordBuilder()
-    DataEnd(0).write(rb)
-    Footer(summary_start=0, summary_offset_start=0, summary_crc=0).write(rb)
-    return rb.end() + MCAP0_MAGIC
-
-
-_IOV_MAX = 512  # buffers per pwritev call (Linux allows 1024)
-
-
-class _Spool:
-    """File-like sink for ``mcap.writer.Writer``: records stay in memory until :meth:`commit`.
-
-    ``tell()`` is the absolute file offset the next byte will have, so the MCAP writer's
-    chunk and index offsets are right. ``flush()`` (called by ``Writer.flush()``) commits the
-    bytes with the provisional end; the next commit starts where that end begins.
-    """
-
-    def __init__(self, fd: int, fsync: bool) -> None:
-        self._fd = fd
-        self._fsync = fsync
-        self._base = 0
-        self._parts: list[bytes] = []  # kept as the writer hands them over: no copy
-        self._len = 0
-        self._end = _provisional_end()
-
-    def write(self, data: bytes | bytearray | memoryview) -> int:
-        self._parts.append(bytes(data))  # bytes(bytes) is the same object
-        self._len += len(data)
-        return len(data)
-
-    def tell(self) -> int:
-        return self._base + self._len
-
-    def flush(self) -> None:
-        self.commit(final=False)
-
-    def commit(self, final: bool) -> None:
-        if not self._parts and not final:
-            return
-        # one gathered write of everything since the last commit plus the provisional end
-        # (which the next commit overwrites): the file is a valid MCAP after every commit
-        bufs = [memoryview(b) for b in self._parts] + ([] if final else [memoryview(self._end)])
-        pos = self._base
-        while bufs:
-            n = os.pwritev(self._fd, bufs[:_IOV_MAX], pos)
-            pos += n
-            while bufs and n >= len(bufs[0]):
-                n -= len(bufs[0])
-                bufs.pop(0)
-            if bufs and n:
-                bufs[0] = bufs[0][n:]
-        self._base += self._len
-        self._parts.clear()
-        self._len = 0
-        if final:
-            os.ftruncate(self._fd, self._base)
-        if self._fsync:
-            os.fsync(self._fd)
-
-    def close(self) -> None:  # the writer owns the descriptor
-        pass
 
 
 # --------------------------------------------------------------------------- the writer
@@ -319,7 +143,7 @@ class BagWriter:
         self.custom_data = dict(custom_data or {})
         self._lock = threading.RLock()
         self._mcap: Any = None
-        self._spool: _Spool | None = None
+        self._spool: Spool | None = None
         self._fd: int | None = None
         self._closed = False
         self._topics: dict[str, TopicHandle] = {}
@@ -342,10 +166,6 @@ class BagWriter:
 
     def open(self) -> BagWriter:
         """Create the bag directory and the MCAP file; write the provisional metadata."""
-        from mcap.writer import CompressionType, IndexType
-
-        from rotor_twin.bag.mcap_records import LeanWriter
-
         with self._lock:
             if self._mcap is not None or self._closed:
                 raise BagWriterError(f"bag {self.path} is already open or closed")
@@ -360,7 +180,7 @@ class BagWriter:
                     raise BagWriterError(f"cannot create bag directory {self.path}: "
                                          f"{e.strerror}") from None
             self._fd = os.open(self.mcap_path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
-            self._spool = _Spool(self._fd, self.fsync)
+            self._spool = Spool(self._fd, self.fsync)
             self._mcap = LeanWriter(self._spool, chunk_size=self.chunk_size,
                                     compression=(CompressionType.LZ4 if self.compression == "lz4"
                                                  else CompressionType.NONE),
@@ -594,7 +414,7 @@ class BagWriter:
 
     def _flush_locked(self) -> None:
         try:
-            self._mcap.flush()  # closes the chunk; _Spool.flush commits it + provisional end
+            self._mcap.flush()  # closes the chunk; Spool.flush commits it + provisional end
             self._unflushed = 0
             self._last_flush = time.monotonic()
             if self.message_count != self._meta_count:
@@ -651,7 +471,7 @@ class BagWriter:
                 # a copy (repair) may preset its final state, e.g. "repaired"
                 final = self.custom_data.get(STATE_KEY, STATE_COMPLETE)
                 meta = bag_metadata("mcap", files, topics, {**self.custom_data, STATE_KEY: final})
-                serialized = _dump_yaml(meta["rosbag2_bagfile_information"]).strip()
+                serialized = dump_yaml(meta["rosbag2_bagfile_information"]).strip()
                 mcap.add_metadata("rosbag2", {"serialized_metadata": serialized})
                 mcap.finish()
                 assert self._spool is not None
@@ -667,5 +487,6 @@ class BagWriter:
             raise BagWriterError(f"bag {self.path}: background flush failed: {err}")
 
 
-__all__ = ["BagWriter", "FileEntry", "TopicEntry", "TopicHandle", "bag_metadata",
-           "jazzy_typestore", "qos_profiles_v9", "qos_yaml", "write_metadata"]
+
+# jazzy_typestore is re-exported: callers take the writer's type store with the writer
+__all__ = ["COMPRESSIONS", "BagWriter", "TopicHandle", "jazzy_typestore"]

@@ -16,9 +16,18 @@ import yaml
 from mcap.reader import make_reader
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
-from rotor_twin.bag import (BagDamagedError, BagError, BagWriter, EmptyBagError,
-                            UnsupportedBagError, jazzy_typestore, open_bag, read_messages,
-                            rebuild_metadata, repair_bag)
+from rotor_twin.bag import (
+    BagDamagedError,
+    BagError,
+    BagWriter,
+    EmptyBagError,
+    UnsupportedBagError,
+    jazzy_typestore,
+    open_bag,
+    read_messages,
+    rebuild_metadata,
+    repair_bag,
+)
 from rotor_twin_msgs_py import profile
 
 TS = jazzy_typestore()
@@ -364,7 +373,7 @@ def test_an_unclosed_sqlite3_bag_includes_the_rows_of_its_write_ahead_log(tmp_pa
     try:  # a recorder in WAL mode, killed before the log was checkpointed into the database
         assert con.execute("PRAGMA journal_mode=WAL").fetchone() == ("wal",)
         con.execute("PRAGMA wal_autocheckpoint=0")
-        for topic, t, raw in sent[:40]:
+        for _topic, t, raw in sent[:40]:
             con.execute("INSERT INTO messages(topic_id, timestamp, data) VALUES (1, ?, ?)",
                         (t + 10**9, raw))
         con.commit()

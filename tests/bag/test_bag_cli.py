@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rosgraph import ROOT, launch
+from rosgraph import ROOT
 
 SCEN = ROOT / "tests" / "scenarios" / "graph_short.yaml"
 
@@ -99,7 +99,7 @@ def test_bag_without_signals_says_so_in_one_line(tmp_path):
 
     with BagWriter(tmp_path / "b") as w:
         w.add_topic("/chatter", "std_msgs/msg/String", profile("sensor"))
-        from rotor_twin.bag.writer import jazzy_typestore
+        from rotor_twin.bag import jazzy_typestore
 
         S = jazzy_typestore().types["std_msgs/msg/String"]
         w.write_msg("/chatter", 1, S(data="hi"))
@@ -111,7 +111,6 @@ def test_bag_without_signals_says_so_in_one_line(tmp_path):
 @pytest.mark.ros
 def test_recorder_killed_mid_run_leaves_a_readable_bag_losing_at_most_a_second(tmp_path):
     from rosgraph import Listener
-
     from rotor_twin.bag.reader import open_bag
     from rotor_twin_msgs_py.blocks import msg_to_block
 

@@ -18,13 +18,20 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.rosbag2 import Reader
 
-from rotor_twin.bag import (BagTopicError, BagWriter, BagWriterError, jazzy_typestore,
-                            open_bag)
-from rotor_twin_msgs_py import (CLOCK, JOINT_STATES, SCENARIO, SIGNALS, SignalBlock,
-                                block_to_rosbags, msg_to_block, profile)
+from rotor_twin.bag import BagTopicError, BagWriter, BagWriterError, jazzy_typestore, open_bag
+from rotor_twin_msgs_py import (
+    CLOCK,
+    JOINT_STATES,
+    SCENARIO,
+    SIGNALS,
+    SignalBlock,
+    block_to_rosbags,
+    msg_to_block,
+    profile,
+)
 
 TS = jazzy_typestore()
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def _block(k: int, n: int = 50) -> SignalBlock:
@@ -88,7 +95,7 @@ def test_clean_close_is_a_complete_rosbag2_bag_that_rosbags_and_mcap_decode(tmp_
         assert conns[CLOCK.name].ext.offered_qos_profiles[0].reliability.name == "BEST_EFFORT"
         assert conns[SIGNALS.name].ext.offered_qos_profiles[0].depth == profile("signals").depth
         got: dict[str, list] = {k: [] for k in sent}
-        for c, t, raw in r.messages():
+        for c, _t, raw in r.messages():
             got[c.topic].append(TS.deserialize_cdr(raw, c.msgtype) if c.topic != CLOCK.name
                                 else bytes(raw))
     for a, b in zip(sent[SIGNALS.name], got[SIGNALS.name], strict=True):

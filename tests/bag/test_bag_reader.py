@@ -8,9 +8,18 @@ import pytest
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from rotor_twin.bag import (BagNotFoundError, BagTopicError, BagWriter, EmptyBagError,
-                            NotABagError, UnknownMessageTypeError, bag_summary, jazzy_typestore,
-                            open_bag, read_messages)
+from rotor_twin.bag import (
+    BagNotFoundError,
+    BagTopicError,
+    BagWriter,
+    EmptyBagError,
+    NotABagError,
+    UnknownMessageTypeError,
+    bag_summary,
+    jazzy_typestore,
+    open_bag,
+    read_messages,
+)
 from rotor_twin_msgs_py import QosSpec, profile
 
 TS = jazzy_typestore()
@@ -55,7 +64,8 @@ def test_bags_written_by_rosbags_read_decode_and_keep_their_qos(tmp_path, versio
     stamps = [m.timestamp_ns for m in msgs]
     assert stamps == sorted(stamps)  # log-time order across topics
     assert [m.decoded.data for m in msgs if m.topic == "/value"] == [i * 0.5 for i in range(30)]
-    assert [m.decoded.data for m in msgs if m.topic == "/text"] == [f"s{i}" for i in range(0, 30, 3)]
+    assert ([m.decoded.data for m in msgs if m.topic == "/text"]
+            == [f"s{i}" for i in range(0, 30, 3)])
 
 
 @pytest.mark.parametrize("mode", [CompressionMode.STORAGE, CompressionMode.MESSAGE,
@@ -135,7 +145,7 @@ def test_unknown_type_is_an_error_only_for_the_topic_that_needs_it(tmp_path):
     probe = [m for m in msgs if m.topic == "/probe"]
     assert len(probe) == 5 and probe[0].raw
     with pytest.raises(UnknownMessageTypeError, match="rig_msgs/msg/Probe"):
-        probe[0].decoded
+        _ = probe[0].decoded
 
 
 def test_paths_that_are_not_bags_give_one_line_errors(tmp_path):

@@ -3,8 +3,16 @@ from __future__ import annotations
 
 import pytest
 
-from rotor_twin.bag import (BagMessage, BagWriter, PlaybackError, PlaybackOptions,
-                            jazzy_typestore, open_bag, play, schedule)
+from rotor_twin.bag import (
+    BagMessage,
+    BagWriter,
+    PlaybackError,
+    PlaybackOptions,
+    jazzy_typestore,
+    open_bag,
+    play,
+    schedule,
+)
 
 S = 1_000_000_000
 T0 = 50 * S  # bag start (log time of the first message)
