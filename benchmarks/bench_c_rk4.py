@@ -19,8 +19,8 @@ stable):
   step cap of ``gc_hcap``, skipped where the slip velocity is safely above the sticking range;
   on this limit cycle it never binds, so the steps are the same and the difference is the cost
   of the cap);
-* **generic shared kernel**: the shared ``rotor_twin.integrate.rk4.rk4_block`` with the model's
-  ``gc_rhs`` / ``gc_out`` passed as numba first-class functions (state and stages in small
+* **generic shared kernel**: the array-form ``rk4_block`` of ``tests/oracles/rk4.py`` with the
+  model's ``gc_rhs`` / ``gc_out`` passed as numba first-class functions (state and stages in small
   arrays; what ``advance`` used before its own kernel);
 * **numba inlined**: a line-by-line numba port of the C file (same 4-state form, rhs inlined), to
   separate numba's code generation from the cost of calling the rhs through a function pointer;
@@ -39,6 +39,7 @@ import ctypes
 import math
 import shutil
 import subprocess
+import sys
 import time
 
 import numpy as np
@@ -193,7 +194,8 @@ def _ptr(a: np.ndarray):
 def run(ctx: Context) -> None:
     """Measure and print the kernel ratios (see the module docstring)."""
     from rotor_twin.config import load_scenario
-    from rotor_twin.integrate.rk4 import rk4_block
+    sys.path.insert(0, str(REPO / "tests"))  # the array-form generic RK4 is a test oracle
+    from oracles.rk4 import rk4_block
     from rotor_twin.models.gear_coupling_kernel import gc_rk4_block
     from rotor_twin.models.gear_coupling_rotor import N_OUT, gc_out, gc_rhs
     from rotor_twin.simulation import Simulation

@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from oracles.rk4 import benettin
 from rotor_twin.config import load_scenario
-from rotor_twin.integrate.rk4 import benettin
 from rotor_twin.models.base import DivergenceError
 from rotor_twin.models.gear_coupling_kernel import gc_benettin
 from rotor_twin.models.gear_coupling_rotor import GearCouplingRotor, gc_jac, gc_rhs

@@ -15,13 +15,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from oracles.rk4 import rk4_block
 from rotor_twin.config import load_scenario
-from rotor_twin.integrate.rk4 import rk4_block
 from rotor_twin.integrate.rk4_capped import rk4_block_capped
 from rotor_twin.models.base import DivergenceError
 from rotor_twin.models.gear_coupling_kernel import gc_rk4_block
-from rotor_twin.models.gear_coupling_rotor import (N_OUT, GearCouplingParams, GearCouplingRotor,
-                                                   gc_hcap, gc_out, gc_rhs)
+from rotor_twin.models.gear_coupling_rotor import (
+    N_OUT,
+    GearCouplingParams,
+    GearCouplingRotor,
+    gc_hcap,
+    gc_out,
+    gc_rhs,
+)
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
 RTOL = 1e-9  # round-off: max |a - b| / max|a| per channel (the kernels are in fact bit-identical)

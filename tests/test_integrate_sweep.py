@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from numba import njit
 
+from oracles.rk4 import rk4_block
 from rotor_twin.integrate.errors import SweepError
-from rotor_twin.integrate.rk4 import rk4_block
 from rotor_twin.integrate.sweep import (
     SweepSettings,
     bifurcation_sweep,

@@ -1,129 +1,164 @@
-"""Compiled fixed-step Runge–Kutta (RK4) block integrator and Benettin tangent integrator.
+"""The classical Runge–Kutta (RK4) step that the compiled block kernels are built from.
 
-Models supply numba-compiled functions with these signatures (all arrays float64):
+A model writes its right-hand side once, as a numba function on a *tuple* state (scalars, no
+arrays: numba keeps them in registers)::
 
-* ``rhs(t, y, s, p, dydt)``: write dy/dt into ``dydt``; ``s`` is the driven speed at ``t``,
-  ``p`` the model's packed parameter vector.
-* ``out(t, y, s, p, row)``: write one output row (SI units) for state ``y``.
-* ``jac(t, y, s, p, J)``: write the Jacobian ∂f/∂y into the (m, m) array ``J`` (tangent dynamics).
+    f(y, e, k) -> dy/dt            y, dy/dt: UniTuple(float64, m)
 
-The driven speed varies linearly over a block from ``s0`` to ``s1``; shaft angles are states
-of the model, so speed ramps keep a continuous phase. The functions are passed to the integrators
-as first-class numba functions: one compiled integrator serves every model, with no Python loop
-over time steps.
+``e`` is the model's driven input at the stage time (e.g. the speed and the phase of a forcing,
+whatever the right-hand side reads that is not a state), ``k`` its constants (a tuple unpacked
+once per block from the packed parameter vector). The building blocks below take ``f`` (and the
+tangent map ``jv``) as a first-class argument; a model's kernel is an
+``@njit(cache=True, nogil=True)`` function that calls them with its equations as module
+globals, so numba compiles one specialised, cached kernel per model with the right-hand side
+inlined (a closure made by a factory function would not be cached).
+
+* :func:`rk4_step`: one RK4 step ``y -> y + h/6 (k1 + 2 k2 + 2 k3 + k4)`` with the driven
+  input at the start, the middle and the end of the step given by the caller (the caller owns
+  the time: a speed ramp via :func:`rotor_twin.integrate.ramp.ramp_speed`, a forcing phase, ...);
+* :func:`rk4_tangent_step`: the same step on the state and one tangent vector ``v' = J(y) v``
+  (``jv(y, v, e, k) -> J(y) v``), the building block of Benettin's method;
+* :func:`benettin`: the largest Lyapunov exponent from repeated tangent steps with
+  renormalisation;
+* :func:`axpy`, :func:`quotient`, :func:`sum_of_squares`: the elementwise tuple arithmetic
+  they use (``y + a k``, ``v / d``, ``Σ v_q²``), written out element by element in the order of
+  an array loop, so a tuple kernel gives the same numbers as the same steps on arrays.
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import intrinsic
+
+__all__ = ["axpy", "benettin", "quotient", "rk4_step", "rk4_tangent_step", "sum_of_squares"]
 
 
-@njit(cache=True)
-def _speed(t: float, t0: float, T: float, s0: float, s1: float) -> float:
-    if T <= 0.0:
-        return s1
-    return s0 + (s1 - s0) * (t - t0) / T
+def _float_tuple(t: Any) -> bool:
+    return isinstance(t, types.UniTuple) and isinstance(t.dtype, types.Float)
 
 
-@njit(cache=False)  # takes functions: not cacheable across processes
-def rk4_block(rhs, out, y, t0, dt, n_samples, substeps, p, s0, s1, Y, bound):  # pragma: no cover
-    """Integrate ``n_samples`` output samples of spacing ``dt`` with ``substeps`` RK4 steps each.
+def _axpy_typing(typingctx, y, a, k):
+    """``y + a k`` elementwise (y, k: tuples of floats of one length, a: float)."""
+    if not (_float_tuple(y) and y == k and isinstance(a, types.Float)):
+        return None
 
-    ``y`` is updated in place; rows of ``Y`` receive the outputs at ``t0 + (i+1) dt``. Returns
-    the number of good samples: less than ``n_samples`` if the state became non-finite or left
-    ``|y_k| <= bound`` (the caller raises a divergence error; nothing non-finite is returned).
+    def codegen(context, builder, sig, args):
+        ty, ta, tk = args
+        ta = context.cast(builder, ta, sig.args[1], y.dtype)
+        out = context.get_constant_undef(y)
+        for i in range(y.count):
+            yi = builder.extract_value(ty, i)
+            ki = builder.extract_value(tk, i)
+            out = builder.insert_value(out, builder.fadd(yi, builder.fmul(ta, ki)), i)
+        return out
+
+    return y(y, a, k), codegen
+
+
+def _quotient_typing(typingctx, v, d):
+    """``v / d`` elementwise (v: tuple of floats, d: float)."""
+    if not (_float_tuple(v) and isinstance(d, types.Float)):
+        return None
+
+    def codegen(context, builder, sig, args):
+        tv, td = args
+        td = context.cast(builder, td, sig.args[1], v.dtype)
+        out = context.get_constant_undef(v)
+        for i in range(v.count):
+            out = builder.insert_value(out, builder.fdiv(builder.extract_value(tv, i), td), i)
+        return out
+
+    return v(v, d), codegen
+
+
+# numba intrinsics: the typing function takes numba's typing context first, the compiled call
+# does not; typed Any so that mypy does not read the typing signature as the call signature
+axpy: Any = intrinsic(_axpy_typing)
+axpy.__doc__ = _axpy_typing.__doc__
+quotient: Any = intrinsic(_quotient_typing)
+quotient.__doc__ = _quotient_typing.__doc__
+
+
+@njit(inline="always")
+def sum_of_squares(v):  # pragma: no cover
+    """``Σ v_q²`` summed in index order from 0.0 (as ``np.sum(v * v)`` on an array)."""
+    acc = 0.0
+    for q in range(len(v)):
+        acc += v[q] * v[q]
+    return acc
+
+
+@njit(inline="always")
+def rk4_step(f, y, h, ea, em, ee, k):  # pragma: no cover
+    """One classical RK4 step of ``y' = f(y, e, k)`` with step ``h``.
+
+    ``ea``, ``em``, ``ee``: the driven input at the start, the middle (stages 2 and 3) and the
+    end of the step. Returns the new state tuple.
     """
-    m = y.shape[0]
-    h = dt / substeps
-    T = dt * n_samples
-    k1 = np.empty(m)
-    k2 = np.empty(m)
-    k3 = np.empty(m)
-    k4 = np.empty(m)
-    tmp = np.empty(m)
-    for i in range(n_samples):
-        for j in range(substeps):
-            t = t0 + (i * substeps + j) * h
-            sa = _speed(t, t0, T, s0, s1)
-            sm = _speed(t + 0.5 * h, t0, T, s0, s1)
-            se = _speed(t + h, t0, T, s0, s1)
-            rhs(t, y, sa, p, k1)
-            for q in range(m):
-                tmp[q] = y[q] + 0.5 * h * k1[q]
-            rhs(t + 0.5 * h, tmp, sm, p, k2)
-            for q in range(m):
-                tmp[q] = y[q] + 0.5 * h * k2[q]
-            rhs(t + 0.5 * h, tmp, sm, p, k3)
-            for q in range(m):
-                tmp[q] = y[q] + h * k3[q]
-            rhs(t + h, tmp, se, p, k4)
-            for q in range(m):
-                y[q] += h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q])
-        for q in range(m):
-            if not np.isfinite(y[q]) or abs(y[q]) > bound:
-                return i
-        te = t0 + (i + 1) * dt
-        out(te, y, _speed(te, t0, T, s0, s1), p, Y[i])
-    return n_samples
+    hh = 0.5 * h
+    k1 = f(y, ea, k)
+    k2 = f(axpy(y, hh, k1), em, k)
+    k3 = f(axpy(y, hh, k2), em, k)
+    k4 = f(axpy(y, h, k3), ee, k)
+    return axpy(y, h / 6.0, axpy(axpy(axpy(k1, 2.0, k2), 2.0, k3), 1.0, k4))
 
 
-@njit(cache=False)  # takes functions: not cacheable across processes
-def _tangent_rhs(rhs, jac, t, y, v, s, p, dy, dv, J):  # pragma: no cover
-    rhs(t, y, s, p, dy)
-    jac(t, y, s, p, J)
-    m = y.shape[0]
-    for a in range(m):
-        acc = 0.0
-        for b in range(m):
-            acc += J[a, b] * v[b]
-        dv[a] = acc
+@njit(inline="always")
+def rk4_tangent_step(f, jv, y, v, h, ea, em, ee, k):  # pragma: no cover
+    """One RK4 step of the state ``y' = f(y, e, k)`` and a tangent vector ``v' = J(y) v``.
 
-
-@njit(cache=False)  # takes functions: not cacheable across processes
-def benettin(rhs, jac, y, t0, h, n_steps, renorm_every, p, s, v0):  # pragma: no cover
-    """Largest Lyapunov exponent by Benettin's method (RK4 on state + one tangent vector).
-
-    Integrates ``y' = f(t, y)`` and ``v' = J(t, y) v`` with step ``h`` for ``n_steps`` steps at
-    constant speed ``s``, renormalising ``v`` every ``renorm_every`` steps and accumulating
-    ``log |v|``. Returns ``(lambda, finite)`` with lambda in 1/(time unit of the rhs). ``y`` is
-    advanced in place.
+    ``jv(y, v, e, k)`` returns ``J(y) v``; the stages are those of :func:`rk4_step`, the tangent
+    evaluated at the same stage states. Returns ``(y, v)`` after the step.
     """
-    m = y.shape[0]
-    v = v0.copy()
-    nv = np.sqrt(np.sum(v * v))
-    for q in range(m):
-        v[q] /= nv
-    ky = np.empty((4, m))
-    kv = np.empty((4, m))
-    ty = np.empty(m)
-    tv = np.empty(m)
-    J = np.empty((m, m))
+    hh = 0.5 * h
+    k1 = f(y, ea, k)
+    l1 = jv(y, v, ea, k)
+    y2 = axpy(y, hh, k1)
+    v2 = axpy(v, hh, l1)
+    k2 = f(y2, em, k)
+    l2 = jv(y2, v2, em, k)
+    y3 = axpy(y, hh, k2)
+    v3 = axpy(v, hh, l2)
+    k3 = f(y3, em, k)
+    l3 = jv(y3, v3, em, k)
+    y4 = axpy(y, h, k3)
+    v4 = axpy(v, h, l3)
+    k4 = f(y4, ee, k)
+    l4 = jv(y4, v4, ee, k)
+    h6 = h / 6.0
+    return (axpy(y, h6, axpy(axpy(axpy(k1, 2.0, k2), 2.0, k3), 1.0, k4)),
+            axpy(v, h6, axpy(axpy(axpy(l1, 2.0, l2), 2.0, l3), 1.0, l4)))
+
+
+@njit(inline="always")
+def benettin(f, jv, inputs, y, v, h, n_steps, renorm_every, k, d):  # pragma: no cover
+    """Largest Lyapunov exponent by Benettin's method: RK4 on the state and one tangent vector.
+
+    Algorithm (Benettin et al. 1980): integrate ``y' = f(y, e, k)`` and ``v' = J(y) v`` with
+    :func:`rk4_tangent_step` for ``n_steps`` steps of ``h``; every ``renorm_every`` steps add
+    ``log |v|`` to a sum and rescale ``v`` to unit length; the exponent is the sum (with the last
+    ``log |v|``) over ``n_steps h``. ``inputs(y, h, k, d) -> (ea, em, ee)`` gives the driven
+    input of the three stages of the step that starts at ``y`` (``d``: what the driven input is
+    made from, e.g. a constant speed). Choose ``renorm_every`` so that |v|
+    cannot overflow between renormalisations (any choice gives the same limit).
+
+    Returns ``(lambda, finite, y)``: the exponent in 1/(time unit of ``f``), False (and lambda
+    0) if |v| became non-finite or zero, and the state at the end.
+    """
+    nv = np.sqrt(sum_of_squares(v))
+    v = quotient(v, nv)
     acc = 0.0
     for i in range(n_steps):
-        t = t0 + i * h
-        _tangent_rhs(rhs, jac, t, y, v, s, p, ky[0], kv[0], J)
-        for q in range(m):
-            ty[q] = y[q] + 0.5 * h * ky[0, q]
-            tv[q] = v[q] + 0.5 * h * kv[0, q]
-        _tangent_rhs(rhs, jac, t + 0.5 * h, ty, tv, s, p, ky[1], kv[1], J)
-        for q in range(m):
-            ty[q] = y[q] + 0.5 * h * ky[1, q]
-            tv[q] = v[q] + 0.5 * h * kv[1, q]
-        _tangent_rhs(rhs, jac, t + 0.5 * h, ty, tv, s, p, ky[2], kv[2], J)
-        for q in range(m):
-            ty[q] = y[q] + h * ky[2, q]
-            tv[q] = v[q] + h * kv[2, q]
-        _tangent_rhs(rhs, jac, t + h, ty, tv, s, p, ky[3], kv[3], J)
-        for q in range(m):
-            y[q] += h / 6.0 * (ky[0, q] + 2.0 * ky[1, q] + 2.0 * ky[2, q] + ky[3, q])
-            v[q] += h / 6.0 * (kv[0, q] + 2.0 * kv[1, q] + 2.0 * kv[2, q] + kv[3, q])
+        ea, em, ee = inputs(y, h, k, d)
+        y, v = rk4_tangent_step(f, jv, y, v, h, ea, em, ee, k)
         if (i + 1) % renorm_every == 0:
-            nv = np.sqrt(np.sum(v * v))
+            nv = np.sqrt(sum_of_squares(v))
             if not np.isfinite(nv) or nv == 0.0:
-                return 0.0, False
+                return 0.0, False, y
             acc += np.log(nv)
-            for q in range(m):
-                v[q] /= nv
-    nv = np.sqrt(np.sum(v * v))
+            v = quotient(v, nv)
+    nv = np.sqrt(sum_of_squares(v))
     acc += np.log(nv)
-    return acc / (n_steps * h), True
+    return acc / (n_steps * h), True, y
