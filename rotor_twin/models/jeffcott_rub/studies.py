@@ -122,8 +122,9 @@ def rolling_whirl(params: JeffcottRubParams, speed: float) -> RubOrbit:
 
     ω = [−k_s δ + sqrt((k_s δ)² + 4 m (k + k_s) (R Ω)²)] / (2 m R Ω). This is the dry-friction
     backward whirl of Black (1968) and Crandall (1990) with the stator's compliance lumped
-    into k_s: at low speed (R Ω ≪ δ ω_c) ω → R Ω/δ (rolling on the clearance circle), at high
-    speed ω → ω_c = sqrt((k + k_s)/m), the natural frequency of the rotor held by the stator.
+    into k_s. It needs F_N > 0, i.e. ω > ω_n: R Ω/δ > ω_n. For a stiff stator at low speed
+    (k_s δ ≫ m ω_c R Ω) ω → R Ω/δ, rolling on the clearance circle; at high speed
+    ω → ω_c = sqrt((k + k_s)/m), the natural frequency of the rotor held by the stator.
     The tangential balance is met by a small slip velocity, v_rel = v_s artanh(c ω r/(μ F_N)),
     which the regularised friction needs; the orbit exists while c ω r < μ F_N. At the speeds
     of the scenarios r − δ is many clearances (the contact spring would have to give way by
@@ -138,6 +139,9 @@ def rolling_whirl(params: JeffcottRubParams, speed: float) -> RubOrbit:
     w = (-P.k_s * P.delta + math.sqrt((P.k_s * P.delta) ** 2 + 4.0 * a * (P.k + P.k_s) * P.R * s)
          ) / (2.0 * a)
     r = P.R * s / w
+    if not r > P.delta:
+        raise ValueError(f"speed: no rolling whirl at {s:g} rad/s (it needs R Ω/δ > ω_n, "
+                         f"Ω > {P.delta * P.omega_n / P.R:.4g} rad/s)")
     return RubOrbit(r=r, psi=math.nan, omega_w=-w, F_N=P.k_s * (r - P.delta))
 
 
