@@ -50,7 +50,8 @@ TITLE = "models: real time, end to end into a bag, kernel vs solve_ivp"
 LOW_DOF = ("gear_coupling_rotor", "mhd_bearing_rotor", "gear_pair", "spiral_bevel")
 PREFERRED = {"gear_coupling_rotor": "default.yaml",
              "mhd_bearing_rotor": "mhd_bearing_rotor_periodic.yaml",
-             "dual_rotor": "dual_rotor_combination_C2.yaml"}
+             "dual_rotor": "dual_rotor_combination_C2.yaml",
+             "jeffcott_rub": "jeffcott_rub_forward_rub.yaml"}
 RTOL = 1e-6
 
 
@@ -98,6 +99,8 @@ def rhs_evals(model, n: int, dt: float, s: float) -> tuple[int | None, str]:
                                    - 1e-9))
             return 4 * n * sub, "4 x RK4 steps, event location not counted"
         if model.name == "dual_rotor":
+            return 4 * n * int(model.substeps(dt)), "4 x RK4 steps"
+        if model.name == "jeffcott_rub":
             return 4 * n * int(model.substeps(dt)), "4 x RK4 steps"
     except Exception as e:  # a model in progress may rename its helpers
         return None, f"step count not available ({type(e).__name__}: {e})"

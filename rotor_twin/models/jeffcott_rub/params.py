@@ -57,9 +57,10 @@ class JeffcottRubParams:
     Omega: float = param(150.0, unit="rad/s", symbol="Ω", source=_CH, lo=0.0, hi=1.0e4,
                          doc="rotation speed (the speed parameter); default about ω_n/2, "
                              "below the clearance")
-    h_max: float = param(2.5e-5, unit="s", lo=1e-8, hi=1e-3,
-                         doc="not in the papers: largest RK4 step (ω_c h = 0.026 with the "
-                             "contact frequency ω_c = sqrt((k + k_s)/m) of the defaults)")
+    h_max: float = param(5e-5, unit="s", lo=1e-8, hi=1e-3,
+                         doc="not in the papers: largest RK4 step (ω_c h = 0.052 with the "
+                             "contact frequency ω_c = sqrt((k + k_s)/m) of the defaults; "
+                             "two steps per sample at 10 kHz)")
     r_max: float = param(0.01, unit="m", lo=0.0, lo_open=True,
                          doc="not in the papers: a radius beyond this raises DivergenceError")
 

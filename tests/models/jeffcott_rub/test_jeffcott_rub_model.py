@@ -183,7 +183,7 @@ def test_halving_the_rk4_step_changes_the_rub_orbits_far_below_the_test_toleranc
     than 1e-4 δ (full rub, checked to 1e-3 above) and 1e-3 δ (whip, checked to 1e-2)."""
     for regime, tol in (("forward_rub", 1e-4), ("backward_whirl", 1e-3)):
         out = []
-        for h in (2.5e-5, 1.25e-5):
+        for h in (5e-5, 2.5e-5):
             m = JeffcottRub(dataclasses.replace(_scenario_model(regime).params, h_max=h))
             state, _ = _steady(m, 0.3, 0.01)
             out.append(state)
