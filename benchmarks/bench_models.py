@@ -91,7 +91,7 @@ def rhs_evals(model, n: int, dt: float, s: float) -> tuple[int | None, str]:
         if model.name == "gear_coupling_rotor":
             return 4 * int(model.last_steps), "4 x capped RK4 steps"
         if model.name == "mhd_bearing_rotor":
-            return 4 * n * int(model._substeps(dt, s, s)), "4 x RK4 steps"
+            return 4 * n * int(model.substeps(dt, s, s)), "4 x RK4 steps"
         if model.name == "gear_pair":
             return 6 * n * int(model.substeps(dt, s)), "6 x RKB5 steps, edge location not counted"
         if model.name == "spiral_bevel":

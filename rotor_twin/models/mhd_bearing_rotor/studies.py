@@ -1,4 +1,8 @@
-"""Method of multiple scales for the soft-material quadratic rotor model, Eq. (1) of paper 001.
+"""Studies of the MHD-bearing rotor (paper 001): linearisation and the multiple-scales solution.
+
+* :func:`linearize`: the Jacobian of the model at its static equilibrium and its eigen-structure
+  (damped natural frequencies, stability).
+* The method of multiple scales for the soft-material quadratic model, Eq. (1):
 
 The deck shifts the soft-material (PD control) equations to the static equilibrium, keeps the
 linear and quadratic terms of the Taylor series, and casts them as Eq. (1)
@@ -24,6 +28,7 @@ damping ordered εμ_n the deck derives (all re-derived here, see docs/models/mh
 
 Everything is in the deck's dimensionless units with ε absorbed (ε = 1: σ1 = Ω − ω2,
 σ2 = 2 ω1 − ω2, f = F); the first-order results are invariant under that rescaling.
+:func:`quadratic_rotor` takes the Eq. (1) coefficients from the model's parameters.
 """
 from __future__ import annotations
 
@@ -31,6 +36,42 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from rotor_twin.models.mhd_bearing_rotor.model import MHDBearingRotor, damped_frequencies
+from rotor_twin.models.mhd_bearing_rotor.params import MHDBearingRotorParams
+
+__all__ = ["ForcedResponse", "LinearModes", "Linearization", "QuadraticRotor", "SaturationResult",
+           "frequency_response", "internal_resonance", "linear_modes", "linearize",
+           "nonresonant_forced", "primary_resonance", "quadratic_rotor", "resonant_coefficients"]
+
+
+@dataclass(frozen=True)
+class Linearization:
+    """Linearisation about the static equilibrium: Jacobian, eigenvalues [1/s], frequencies [Hz]."""
+
+    jacobian: np.ndarray
+    eigenvalues: np.ndarray
+    frequencies_hz: np.ndarray
+    """Damped natural frequencies |Im λ|/2π of the oscillatory pairs, ascending."""
+    stable: bool
+    """All non-zero eigenvalues have negative real part (zero ones: Bouc-Wen neutral directions)."""
+
+
+def linearize(model: MHDBearingRotor, speed: float | None = None) -> Linearization:
+    """Jacobian of the dynamic states at the static equilibrium and its eigen-structure.
+
+    Uses the analytic Jacobian (:meth:`MHDBearingRotor.jacobian`) at rest (u = v = 0, z = 0)
+    and at the phase θ_f = 0 with the excitation switched off. For the rigid material the two
+    Bouc-Wen states add zero eigenvalues (z − k_z x is conserved by the linear dynamics); they
+    are excluded from the stability verdict. For the quadratic formulation the spectrum is
+    ω1, ω2 exactly.
+    """
+    Jd = model.jacobian(speed)
+    ev = np.linalg.eigvals(Jd)
+    nz = ev[np.abs(ev) > 1e-9 * model.params.omega]
+    return Linearization(jacobian=Jd, eigenvalues=ev,
+                         frequencies_hz=damped_frequencies(ev, model.params.omega),
+                         stable=bool(np.all(nz.real < 0.0)))
 
 
 @dataclass(frozen=True)
@@ -48,7 +89,8 @@ class QuadraticRotor:
 
     def __post_init__(self) -> None:
         if not 0.0 < self.omega1 < self.omega2:
-            raise ValueError(f"omega1: must be > 0 and < omega2 (got {self.omega1!r}, {self.omega2!r})")
+            raise ValueError(f"omega1: must be > 0 and < omega2 (got {self.omega1!r}, "
+                             f"{self.omega2!r})")
         if len(self.alpha_q) != 7 or len(self.beta_q) != 7:
             raise ValueError("alpha_q: alpha_q and beta_q must have 7 entries each")
 
@@ -61,6 +103,14 @@ class QuadraticRotor:
     def beta(self) -> float:
         """Gyroscopic coupling β = ω2 − ω1 of Eq. (1)."""
         return self.omega2 - self.omega1
+
+
+def quadratic_rotor(params: MHDBearingRotorParams) -> QuadraticRotor:
+    """The Eq. (1) coefficients of ``params`` as a :class:`QuadraticRotor`."""
+    return QuadraticRotor(
+        omega1=params.omega1, omega2=params.omega2, mu1=params.mu1, mu2=params.mu2,
+        alpha_q=tuple(getattr(params, f"alpha{i}") for i in range(1, 8)),
+        beta_q=tuple(getattr(params, f"beta{i}") for i in range(1, 8)))
 
 
 @dataclass(frozen=True)
@@ -208,8 +258,10 @@ def internal_resonance(m: QuadraticRotor, F: float, Omega: float) -> SaturationR
                             gamma2=math.atan2(sn2, c2), sigma1=s1, sigma2=s2)
 
 
-def frequency_response(m: QuadraticRotor, F: float, Omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Frequency-response curves near Ω ≈ ω2: (a2, a1) on the largest-a1 coupled branch, else linear.
+def frequency_response(m: QuadraticRotor, F: float,
+                       Omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Frequency-response curves near Ω ≈ ω2: (a2, a1) on the largest-a1 coupled branch, else
+    linear.
 
     Returns arrays of the Ω-component a2 and the Ω/2-component a1 (a1 = 0 where only the
     single-mode branch exists). This is the FRC of the deck's figure "σ2 = 0, Ω = ω2".

@@ -16,32 +16,29 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from oracles.mhd_bearing_rotor import film_forces_polar, reynolds_film_forces, rhs_numpy
 from rotor_twin.config import ConfigError, build, load_scenario
 from rotor_twin.models.base import DivergenceError
-from rotor_twin.models.mhd_bearing_rotor import (
-    G_ACC,
-    MHDBearingRotor,
-    MHDBearingRotorParams,
-    mhd_jac,
-    mhd_rhs,
+from rotor_twin.models.mhd_bearing_rotor import MHDBearingRotor, MHDBearingRotorParams
+from rotor_twin.models.mhd_bearing_rotor.equations import mhd_jac, mhd_rhs
+from rotor_twin.models.mhd_bearing_rotor.oil_film import (
+    film_force_xy,
+    load_capacity,
+    static_equilibrium,
 )
-from rotor_twin.models.mhd_perturbation import (
+from rotor_twin.models.mhd_bearing_rotor.params import G_ACC
+from rotor_twin.models.mhd_bearing_rotor.studies import (
     QuadraticRotor,
     frequency_response,
     internal_resonance,
     linear_modes,
+    linearize,
     nonresonant_forced,
-)
-from rotor_twin.models.oil_film import (
-    film_force_xy,
-    film_forces_polar,
-    load_capacity,
-    reynolds_film_forces,
-    static_equilibrium,
+    quadratic_rotor,
 )
 from rotor_twin.models.registry import model_class
 
-CONFIG = Path(__file__).resolve().parents[1] / "config"
+CONFIG = Path(__file__).resolve().parents[3] / "config"
 
 # a generic Eq. (1) coefficient set: every quadratic term non-zero, detuned internal resonance
 GENERIC = dict(alpha1=3.0, alpha2=-5.0, alpha3=0.4, alpha4=20.0, alpha5=0.3, alpha6=-0.2,
@@ -76,7 +73,7 @@ def _quad_response(m: MHDBearingRotor, t_settle: float = 3000.0, t_meas: float =
     n2 = int(t_meas / (2 * Tf)) * 2 * npp
     m.advance(st, 0.0, n1, dt, w, w)
     b = m.advance(st, n1 * dt, n2, dt, w, w)
-    x = b.y[:, m.channel_index("x_B")] / m.params.clearance - m.equilibrium.x0
+    x = b.y[:, m.channel_index("x_B")] / m.params.clearance - m.film_equilibrium.x0
     t = b.t * w
     return _harmonic(t, x, Om), _harmonic(t, x, Om / 2)
 
@@ -154,25 +151,25 @@ def test_compiled_rhs_matches_numpy_and_jacobian_matches_finite_differences(kw):
         y = m.initial_state()
         y[:2] += rng.uniform(-0.3, 0.3, 2)
         y[2:4] = rng.uniform(-0.5, 0.5, 2) * w
-        if m.n_states == 8:
+        if m.n_state == 8:
             y[4:6] = rng.uniform(-3e-6, 3e-6, 2)
         y[-1] = rng.uniform(0, 2 * np.pi)
         s = 1.1 * w
         d = np.zeros_like(y)
-        mhd_rhs(0.0, y, s, m.packed, d)
-        dn = m.rhs_numpy(0.0, y, s)
+        mhd_rhs(0.0, y, s, m.packed(), d)
+        dn = rhs_numpy(m, 0.0, y, s)
         assert np.allclose(d, dn, rtol=1e-12, atol=1e-12 * np.max(np.abs(d)))
         J = np.zeros((y.size, y.size))
-        mhd_jac(0.0, y, s, m.packed, J)
+        mhd_jac(0.0, y, s, m.packed(), J)
         Jn = np.zeros_like(J)
         for j in list(range(y.size - 2)) + [y.size - 1]:
-            h = 1e-7 * (w if j in (2, 3) else 1.0) if j not in (4, 5) or m.n_states == 6 else 1e-11
+            h = 1e-7 * (w if j in (2, 3) else 1.0) if j not in (4, 5) or m.n_state == 6 else 1e-11
             yp, ym = y.copy(), y.copy()
             yp[j] += h
             ym[j] -= h
             a, b = np.zeros_like(y), np.zeros_like(y)
-            mhd_rhs(0.0, yp, s, m.packed, a)
-            mhd_rhs(0.0, ym, s, m.packed, b)
+            mhd_rhs(0.0, yp, s, m.packed(), a)
+            mhd_rhs(0.0, ym, s, m.packed(), b)
             Jn[:, j] = (a - b) / (2 * h)
         Jn[-2:, :] = 0.0  # angle rows are excluded from the tangent dynamics
         assert np.max(np.abs(J - Jn)) < 1e-6 * np.max(np.abs(J))
@@ -183,11 +180,11 @@ def test_static_equilibrium_in_si_carries_the_rotor_weight():
     pr = m.params
     assert abs(pr.Q0_star - pr.m * G_ACC) < 1e-9 * pr.m * G_ACC  # default clearance: load = weight
     st = m.initial_state()
-    st[0], st[1] = m.equilibrium.x0, m.equilibrium.y0
+    st[0], st[1] = m.film_equilibrium.x0, m.film_equilibrium.y0
     b = m.advance(st, 0.0, 200, 1e-4, pr.omega, pr.omega)
     row = b.y[-1]
     ci = m.channel_index
-    assert abs(row[ci("x_B")] - pr.clearance * m.equilibrium.x0) < 1e-12
+    assert abs(row[ci("x_B")] - pr.clearance * m.film_equilibrium.x0) < 1e-12
     assert abs(row[ci("Fy_oil")] + pr.m * G_ACC) < 1e-6 * pr.m * G_ACC
     assert abs(row[ci("Fx_oil")]) < 1e-6 * pr.m * G_ACC
     assert abs(row[ci("Fy_mag")]) < 1e-6 * pr.m * G_ACC
@@ -286,10 +283,10 @@ def test_step_halving_chaotic_short_horizon_and_exponent():
 def test_mms_decay_rates_equal_the_linear_eigenvalues():
     for kw in ({}, GENERIC):
         m = _quad(**kw)
-        md = linear_modes(m.params.quadratic_rotor())
+        md = linear_modes(quadratic_rotor(m.params))
         assert np.allclose(md.Lambda, [-1j, 1j])
         assert np.allclose(md.K.imag, -2 * (md.omega[0] + md.omega[1]))
-        ev = m.linearize().eigenvalues / m.params.omega
+        ev = linearize(m).eigenvalues / m.params.omega
         ev = ev[ev.imag > 0]
         ev = ev[np.argsort(ev.imag)]
         assert np.allclose(-ev.real, md.v, rtol=2e-3)
@@ -298,7 +295,7 @@ def test_mms_decay_rates_equal_the_linear_eigenvalues():
 
 def test_mms_nonresonant_forced_response_against_direct_integration():
     m = _quad(Q=0.01, Omega=14.0, **GENERIC)
-    r = nonresonant_forced(m.params.quadratic_rotor(), 0.01, 14.0)
+    r = nonresonant_forced(quadratic_rotor(m.params), 0.01, 14.0)
     w = m.params.omega
     Tf = 2 * np.pi / 14.0
     st = m.initial_state()
@@ -307,8 +304,8 @@ def test_mms_nonresonant_forced_response_against_direct_integration():
     m.advance(st, 0.0, int(800 / Tf) * 32, dt, w, w)
     b = m.advance(st, 0.0, 64 * 32, dt, w, w)
     c = m.params.clearance
-    x = b.y[:, 0] / c - m.equilibrium.x0
-    y = b.y[:, 1] / c - m.equilibrium.y0
+    x = b.y[:, 0] / c - m.film_equilibrium.x0
+    y = b.y[:, 1] / c - m.film_equilibrium.y0
     t = b.t * w
     assert abs(_harmonic(t, x, 14.0) / r.x_amplitude - 1) < 0.01
     assert abs(_harmonic(t, y, 14.0) / r.y_amplitude - 1) < 0.01
@@ -317,7 +314,7 @@ def test_mms_nonresonant_forced_response_against_direct_integration():
 def test_saturation_amplitude_and_threshold_default_coefficients():
     """Ω = ω2 = 2ω1: a(Ω) follows the linear branch up to f_c, then stays at a2*; a1 grows."""
     m0 = _quad()
-    qr = m0.params.quadratic_rotor()
+    qr = quadratic_rotor(m0.params)
     r = internal_resonance(qr, 1.0, 20.0)
     assert abs(r.a2_star - 0.013333) < 1e-5 and abs(r.f_c - 0.021333) < 1e-5
     a2, a1 = _quad_response(_quad(Q=0.5 * r.f_c, Omega=20.0))
@@ -332,7 +329,7 @@ def test_saturation_amplitude_and_threshold_default_coefficients():
 
 @pytest.mark.parametrize("Omega", [20.0, 20.05, 19.97])
 def test_saturation_generic_coefficients_with_detuning(Omega):
-    qr = _quad(**GENERIC).params.quadratic_rotor()
+    qr = quadratic_rotor(_quad(**GENERIC).params)
     r = internal_resonance(qr, 1.0, Omega)
     below = _quad_response(_quad(Q=0.7 * r.f_c, Omega=Omega, **GENERIC))
     assert below[1] < 1e-5 * below[0] + 1e-9
@@ -344,7 +341,7 @@ def test_saturation_generic_coefficients_with_detuning(Omega):
 
 
 def test_frequency_response_switches_between_linear_and_saturated_branch():
-    qr = _quad().params.quadratic_rotor()
+    qr = quadratic_rotor(_quad().params)
     f = 0.05
     a2, a1 = frequency_response(qr, f, np.array([19.0, 20.0, 21.0]))
     r = internal_resonance(qr, f, 20.0)
@@ -356,7 +353,7 @@ def test_frequency_response_switches_between_linear_and_saturated_branch():
 
 
 def test_saturation_threshold_is_bracketed_by_direct_integration():
-    qr = _quad().params.quadratic_rotor()
+    qr = quadratic_rotor(_quad().params)
     fc = internal_resonance(qr, 1.0, 20.0).f_c
     _, a1_lo = _quad_response(_quad(Q=0.9 * fc, Omega=20.0), t_settle=6000.0)
     _, a1_hi = _quad_response(_quad(Q=1.1 * fc, Omega=20.0), t_settle=6000.0)
@@ -401,7 +398,7 @@ def test_scenario_saturation_is_period_two_at_the_mms_amplitudes():
     m, sc = _scenario("saturation")
     w = m.params.omega
     Om = m.params.Omega
-    r = internal_resonance(m.params.quadratic_rotor(), m.params.Q, Om)
+    r = internal_resonance(quadratic_rotor(m.params), m.params.Q, Om)
     assert m.params.Q > r.f_c
     dt = 1.0 / sc.simulation.sample_rate
     npp = int(round(2 * np.pi / (Om * w) / dt))  # 10 samples per excitation period at 10 kHz
@@ -410,7 +407,7 @@ def test_scenario_saturation_is_period_two_at_the_mms_amplitudes():
     m.advance(st, 0.0, n1, dt, w, w)
     b = m.advance(st, n1 * dt, 400 * npp, dt, w, w)
     c = m.params.clearance
-    x = b.y[:, 0] / c - m.equilibrium.x0
+    x = b.y[:, 0] / c - m.film_equilibrium.x0
     t = b.t * w
     a2, a1 = _harmonic(t, x, Om), _harmonic(t, x, Om / 2)
     assert abs(a2 / r.a2_star - 1) < 0.02
@@ -429,3 +426,41 @@ def test_every_scenario_file_loads_with_paper_params():
         m = load_scenario(f).make_model()
         assert m.params.lam == 500.0 and m.params.k_z == 5.5e-5
         assert dataclasses.asdict(m.params)["gamma_BW"] == 15.0
+
+
+# ------------------------------------------------------------------ interface members
+
+
+@pytest.mark.parametrize("kw", [dict(material="soft"), dict(material="rigid"),
+                                dict(formulation="quadratic", material="soft")])
+def test_equilibrium_is_a_state_vector_at_rest(kw):
+    m = _model(**kw)
+    assert m.n_state == (8 if kw.get("material") == "rigid" else 6)
+    assert m.packed().shape == (38,) and m.packed() is not m.packed()
+    eq = m.equilibrium()
+    assert eq.shape == (m.n_state,)
+    quad = kw.get("formulation") == "quadratic"
+    if quad:
+        assert np.all(eq == 0.0)
+    else:
+        assert eq[0] == m.film_equilibrium.x0 and eq[1] == m.film_equilibrium.y0
+    p = m.packed()
+    p[5] = 0.0  # P_QF: the excitation off
+    for s in (m.nominal_speed, 0.8 * m.nominal_speed):
+        y = m.equilibrium(s)
+        d = np.zeros(m.n_state)
+        mhd_rhs(0.0, y, s, p, d)
+        assert np.all(y[2:] == 0.0)
+        assert np.max(np.abs(d[2:4])) < 1e-9 * p[4] + 1e-300  # P_G0 = Q0 ω*²
+        if not quad and s != m.nominal_speed:  # the film carries less: the journal sits lower
+            assert y[1] > m.film_equilibrium.y0
+
+
+def test_strobe_period_is_the_excitation_period():
+    m = _model()
+    T = 2 * np.pi / m.params.Omega_star
+    assert m.strobe_period(m.nominal_speed) == T == m.strobe_period(0.5 * m.nominal_speed)
+    assert m.strobe_channels == ("x_B", "y_B")
+    pts, _ = _strobe(m, 0, 3)  # 100 output samples per period: other steps, RK4 error only
+    X = m.stroboscopic(m.initial_state(), m.nominal_speed, 3)
+    assert np.max(np.abs(X[:, :2] - pts)) < 1e-5  # states / c at T, 2T, 3T

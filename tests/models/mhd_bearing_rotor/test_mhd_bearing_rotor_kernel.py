@@ -1,11 +1,13 @@
-"""The MHD rotor's own scalar-state RK4 kernel reproduces the shared ``rk4_block`` path (issue #7).
+"""The MHD rotor's compiled kernels reproduce the array-form RK4 and Benettin oracles.
 
-``MHDBearingRotor.advance`` integrates with ``mhd_rk4_block`` (state and stages in scalar locals,
-cached compilation). The generic path ``rk4_block(mhd_rhs, mhd_out, ...)`` is still what
-Benettin's tangent integration builds on; both must give the same outputs from the same state
-to round-off (the kernel rotates the excitation phase instead of calling sin() per stage; the
-rest is the same arithmetic), for every formulation, at constant speed and along a speed ramp,
-and fail at the same sample when the journal reaches the sleeve.
+``MHDBearingRotor.advance`` integrates with ``kernel.mhd_rk4_block`` (the shared tuple-state
+RK4 step on ``equations.rhs``, cached compilation). The array-form oracle
+``rk4_block(mhd_rhs, mhd_out, ...)`` of ``tests/oracles/rk4.py`` must give the same outputs from
+the same state to round-off (the kernel rotates the excitation phase instead of calling sin() per
+stage; the rest is the same arithmetic), for every formulation, at constant speed and along a
+speed ramp, and fail at the same sample when the journal reaches the sleeve. The Benettin kernel
+``kernel.mhd_benettin`` must give the array-form ``benettin(mhd_rhs, mhd_jac, ...)`` bit for bit,
+and ``stroboscopic`` the base protocol (``advance`` one period at a time) bit for bit.
 """
 from __future__ import annotations
 
@@ -14,32 +16,29 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from oracles.mhd_bearing_rotor import mhd_out
+from oracles.rk4 import benettin, rk4_block
 from rotor_twin.config import load_scenario
-from rotor_twin.integrate.rk4 import rk4_block
-from rotor_twin.models.base import DivergenceError
-from rotor_twin.models.mhd_bearing_rotor import (
-    MHDBearingRotor,
-    MHDBearingRotorParams,
-    mhd_out,
-    mhd_rhs,
-    mhd_rk4_block,
-)
+from rotor_twin.models.base import DivergenceError, DrivetrainModel
+from rotor_twin.models.mhd_bearing_rotor import MHDBearingRotor, MHDBearingRotorParams
+from rotor_twin.models.mhd_bearing_rotor.equations import mhd_jac, mhd_rhs
+from rotor_twin.models.mhd_bearing_rotor.kernel import mhd_benettin, mhd_rk4_block
 
-CONFIG = Path(__file__).resolve().parents[1] / "config"
+CONFIG = Path(__file__).resolve().parents[3] / "config"
 
 
 def _both(m: MHDBearingRotor, state: np.ndarray, n: int, dt: float, s0: float, s1: float,
           t0: float = 0.0):
     """(good, Y, end state) of the generic and of the model kernel from copies of ``state``."""
-    sub = m._substeps(dt, s0, s1)
+    sub = m.substeps(dt, s0, s1)
     res = []
     for new in (False, True):
         y = state.copy()
         Y = np.full((n, len(m.channels)), np.nan)
         if new:
-            good = mhd_rk4_block(y, t0, dt, n, sub, m.packed, s0, s1, Y)
+            good = mhd_rk4_block(y, t0, dt, n, sub, m.packed(), s0, s1, Y)
         else:
-            good = rk4_block(mhd_rhs, mhd_out, y, t0, dt, n, sub, m.packed, s0, s1, Y, np.inf)
+            good = rk4_block(mhd_rhs, mhd_out, y, t0, dt, n, sub, m.packed(), s0, s1, Y, np.inf)
         res.append((good, Y, y))
     return res
 
@@ -60,7 +59,7 @@ def test_kernel_equals_generic_rk4_on_the_scenarios(scenario):
     s = m.nominal_speed
     st = m.initial_state()
     # settle with the generic path, then compare 600 samples at 10 kHz from the settled state
-    rk4_block(mhd_rhs, mhd_out, st, 0.0, 1e-4, 5000, m._substeps(1e-4, s, s), m.packed, s, s,
+    rk4_block(mhd_rhs, mhd_out, st, 0.0, 1e-4, 5000, m.substeps(1e-4, s, s), m.packed(), s, s,
               np.empty((5000, len(m.channels))), np.inf)
     a, b = _both(m, st, 600, 1e-4, s, s, t0=0.5)
     assert a[0] == 600
@@ -116,3 +115,43 @@ def test_kernel_stays_at_round_off_of_the_generic_path_over_two_seconds_periodic
     a, b = _both(m, m.initial_state(), 20000, 1e-4, s, s)
     assert a[0] == 20000
     _assert_same(a, b, rtol=1e-10)
+
+
+VARIANTS = [dict(material="rigid"), dict(material="soft"),
+            dict(material="rigid", n_BW=1.7, squeeze_law="full_film", tangential_squeeze=True),
+            dict(formulation="quadratic", material="soft", Q=0.01, Omega=20.0)]
+
+
+@pytest.mark.parametrize("kw", VARIANTS)
+def test_benettin_kernel_equals_the_array_benettin_bit_for_bit(kw):
+    m = MHDBearingRotor(MHDBearingRotorParams(**kw))
+    s = 1.05 * m.nominal_speed
+    n = m.n_state
+    v0 = np.zeros(n)
+    v0[: n - 2] = np.linspace(1.0, 0.5, n - 2)
+    v0[2:4] *= m.params.omega
+    h = m.params.h_max / s
+    ya, yb = m.initial_state(), m.initial_state()
+    lam_a, ok_a = benettin(mhd_rhs, mhd_jac, ya, 0.0, h, 3000, 7, m.packed(), s, v0)
+    lam_b, ok_b = mhd_benettin(yb, h, 3000, 7, m.packed(), s, v0)
+    assert ok_a and ok_b
+    assert lam_a == lam_b
+    assert np.array_equal(ya, yb)
+
+
+@pytest.mark.parametrize("kw", VARIANTS)
+def test_stroboscopic_equals_the_base_protocol_bit_for_bit(kw):
+    m = MHDBearingRotor(MHDBearingRotorParams(**kw))
+    s = m.nominal_speed
+    a, b = m.initial_state(), m.initial_state()
+    Xa = DrivetrainModel.stroboscopic(m, a, s, 12, t0=0.3)
+    Xb = m.stroboscopic(b, s, 12, t0=0.3)
+    assert Xb.shape == (12, m.n_state)
+    assert np.array_equal(Xa, Xb) and np.array_equal(a, b)
+    assert np.array_equal(Xb[-1], b)
+
+
+def test_stroboscopic_raises_on_contact():
+    m = MHDBearingRotor(MHDBearingRotorParams(Q=1.5))
+    with pytest.raises(DivergenceError, match="rho_max"):
+        m.stroboscopic(m.initial_state(), m.nominal_speed, 50)
