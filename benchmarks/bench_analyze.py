@@ -57,7 +57,8 @@ def run(ctx: Context) -> None:
     ctx.note(f"where the time goes: read + decode {100 * tr.cpu / ta.cpu:.0f} % of the CPU time, "
              f"diagnostics pipeline {100 * (1 - tr.cpu / ta.cpu):.0f} % "
              f"({per_update * 1e3:.0f} ms CPU per update, one update per "
-             f"{sc.diagnostics.update_period:g} s of data over a {sc.diagnostics.window:g} s window)")
+             f"{sc.diagnostics.update_period:g} s of data over a {sc.diagnostics.window:g} s "
+             "window)")
     # which analysis costs what: cProfile of a second analyze, cumulative time of the
     # pipeline's per-analysis methods and the top functions by own time
     pr = cProfile.Profile()
@@ -65,18 +66,20 @@ def run(ctx: Context) -> None:
     analyze_bag(bag)
     pr.disable()
     st = pstats.Stats(pr)
-    total = st.total_tt
+    # total_tt and stats: pstats keeps its numbers in attributes typeshed does not declare
+    total = st.total_tt  # type: ignore[attr-defined]
     per = {}
     own = []
-    for (file, line, func), (_, nc, tt, ct, _) in st.stats.items():
+    for (file, line, func), (_, _nc, tt, ct, _) in st.stats.items():  # type: ignore[attr-defined]
         if file.endswith("pipeline.py") and func.startswith("_") and func not in (
-                "__init__", "_rows", "_configure", "_shaft_hz"):
+                "__init__", "_rows", "_configure", "_shaft_speed"):
             per[func] = ct
         own.append((tt, f"{func} ({file.rsplit('/', 1)[-1]}:{line})"))
     own.sort(reverse=True)
+    ranked = sorted(per.items(), key=lambda kv: -kv[1])
     ctx.note("per analysis (cumulative, under cProfile, total "
              f"{total:.2f} s): " + ", ".join(f"{k.lstrip('_')} {100 * v / total:.0f} %"
-                                             for k, v in sorted(per.items(), key=lambda kv: -kv[1])))
+                                             for k, v in ranked))
     ctx.note("top functions by own time: " + ", ".join(f"{w} {100 * t / total:.0f} %"
                                                       for t, w in own[:5]))
     ctx.data["analyze"] = {"recorded_s": D, "wall": ta.wall, "cpu": ta.cpu,

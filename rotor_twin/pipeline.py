@@ -17,10 +17,9 @@ from typing import Any
 import numpy as np
 
 from rotor_twin import analysis as A  # imported up front: the first update must not stall
-from rotor_twin.config import DiagnosticsSection
+from rotor_twin.config import DiagnosticsSection, build
 from rotor_twin_msgs_py.blocks import SignalBlock
 from rotor_twin_msgs_py.diagnostics import ERROR, OK, STALE, WARN, Status
-
 
 MIN_SAMPLES_PER_STROBE = 8
 """Fewer samples per keyphasor period alias the section (cubic interpolation needs ~10)."""
@@ -45,6 +44,38 @@ class Update:
                 "statuses": [s.to_dict() for s in self.statuses]}
 
 
+@dataclass(frozen=True)
+class KeyphasorShaft:
+    """The keyphasor shaft of a stream: its name and its angle / speed channels (if recorded)."""
+
+    name: str | None
+    angle: str | None
+    speed: str | None
+
+
+def keyphasor_shaft(names: tuple[str, ...], units: tuple[str, ...], info: dict[str, Any],
+                    shaft: str = "") -> KeyphasorShaft | None:
+    """The shaft whose keyphasor the diagnostics (and the report) read.
+
+    The scenario's shaft named ``shaft`` (else ``diagnostics.poincare_shaft``, else its first
+    shaft), with the channels of it the stream carries; where the scenario names no shaft, or
+    its angle channel is not in the stream, the first ``theta*`` channel in rad and the first
+    ``Omega*`` channel in rad/s. None when there is neither a scenario shaft nor such a channel.
+    """
+    shafts = [s for s in info.get("shafts") or [] if isinstance(s, dict) and "name" in s]
+    want = shaft or (info.get("diagnostics") or {}).get("poincare_shaft") or ""
+    chosen = next((s for s in shafts if s["name"] == want), shafts[0] if shafts else None)
+    if chosen is not None and chosen.get("angle") in names:
+        speed = chosen.get("speed") if chosen.get("speed") in names else None
+        return KeyphasorShaft(str(chosen["name"]), str(chosen["angle"]), speed)
+    angle = next((n for n, u in zip(names, units) if u == "rad" and n.startswith("theta")), None)
+    speed = next((n for n, u in zip(names, units) if u == "rad/s" and n.startswith("Omega")),
+                 None)
+    if chosen is None and angle is None and speed is None:
+        return None
+    return KeyphasorShaft(str(chosen["name"]) if chosen is not None else None, angle, speed)
+
+
 def pick_channels(names: tuple[str, ...], units: tuple[str, ...], wanted: list[str]) -> list[str]:
     """The channels to analyse: ``wanted`` if given, else the first x-y position pair."""
     if wanted:
@@ -66,11 +97,9 @@ def pick_channels(names: tuple[str, ...], units: tuple[str, ...], wanted: list[s
 
 def settings_from_info(info: dict[str, Any]) -> DiagnosticsSection:
     """The diagnostics settings carried by a scenario description (defaults where absent)."""
-    from rotor_twin.config import build
-
     d = dict(info.get("diagnostics", {}))
-    return build(DiagnosticsSection, {k: v for k, v in d.items()
-                                      if k in DiagnosticsSection.__dataclass_fields__}, "diagnostics")
+    fields = DiagnosticsSection.__dataclass_fields__
+    return build(DiagnosticsSection, {k: v for k, v in d.items() if k in fields}, "diagnostics")
 
 
 def warm_up(settings: DiagnosticsSection | None = None, fs: float = 2000.0) -> list[Update]:
@@ -107,6 +136,47 @@ def warm_up(settings: DiagnosticsSection | None = None, fs: float = 2000.0) -> l
     return out
 
 
+def forced_at(peaks: A.SpectralPeaks | None, f_shaft: float | None) -> bool:
+    """True if ``peaks`` has a line within 2 bins of the keyphasor frequency ``f_shaft``.
+
+    The motion is then forced at the shaft speed, and the keyphasor strobe is its section;
+    otherwise (autonomous motion) the section is a hyperplane.
+    """
+    if not f_shaft or peaks is None:
+        return False
+    tol = 2.0 * peaks.resolution
+    return any(abs(p.frequency - f_shaft) <= tol for p in peaks.peaks)
+
+
+def settle_interpolation_torus(t: np.ndarray, states: np.ndarray, angle: np.ndarray,
+                               cls: A.SectionClassification) -> A.SectionClassification:
+    """A "small torus" of a keyphasor section whose size depends on the interpolation is a
+    periodic orbit.
+
+    Sampled data strobed at an incommensurate keyphasor phase leave an interpolation error
+    that varies smoothly with the sampling phase: a periodic orbit then shows tiny closed
+    curves. Cubic and linear interpolation differ in error by orders of magnitude, a real
+    torus does not depend on the method: if the spread changes by more than 2x, the curve
+    is the interpolation's, and the orbit is period-n. ``cls`` is the classification of the
+    (cubic) stroboscopic section of ``states`` at ``angle``; other verdicts are returned as
+    they are.
+    """
+    if cls.kind != "quasi_periodic" or not cls.cluster_centres.shape[0]:
+        return cls
+    n = cls.cluster_centres.shape[0]
+    lin = A.stroboscopic_section(t, states, angle=angle, method="linear")
+    cub_spread = cls.group_spread[n - 1]
+    lin_cls = A.classify_section(lin, max_period=n)
+    lin_spread = lin_cls.group_spread[n - 1]
+    if np.isfinite(lin_spread) and lin_spread > 2.0 * cub_spread:
+        return dataclasses.replace(
+            cls, kind="periodic", period=n, confidence=0.8,
+            reasons=cls.reasons + (f"the invariant curves are interpolation error (spread "
+                                   f"{cub_spread:.2g} cubic vs {lin_spread:.2g} linear x "
+                                   f"scale): period-{n}",))
+    return cls
+
+
 class DiagnosticsPipeline:
     """Sliding-window diagnostics over signal blocks (see the module docstring)."""
 
@@ -134,22 +204,15 @@ class DiagnosticsPipeline:
 
     # ------------------------------------------------------------------ wiring
     def _configure(self, block: SignalBlock) -> None:
-        wanted = list(self.settings.channels) or list(self.info.get("diagnostics", {}).get("channels", []))
+        wanted = (list(self.settings.channels)
+                  or list(self.info.get("diagnostics", {}).get("channels", [])))
         self.channels = pick_channels(block.names, block.units, wanted)
         self._cols = [block.names.index(c) for c in self.channels]
-        shafts = self.info.get("shafts") or []
-        shaft_name = self.settings.poincare_shaft or self.info.get("diagnostics", {}).get("poincare_shaft", "")
-        chosen = next((s for s in shafts if s["name"] == shaft_name), shafts[0] if shafts else None)
-        self._shaft_name = chosen["name"] if chosen is not None else None
-        if chosen is not None and chosen["angle"] in block.names:
-            self._angle_col = block.names.index(chosen["angle"])
-            self._speed_col = block.names.index(chosen["speed"]) if chosen["speed"] in block.names else None
-        else:
-            for i, (n, u) in enumerate(zip(block.names, block.units)):
-                if u == "rad" and n.startswith("theta") and self._angle_col is None:
-                    self._angle_col = i
-                if u == "rad/s" and n.startswith("Omega") and self._speed_col is None:
-                    self._speed_col = i
+        key = keyphasor_shaft(block.names, block.units, self.info, self.settings.poincare_shaft)
+        if key is not None:
+            self._shaft_name = key.name
+            self._angle_col = block.names.index(key.angle) if key.angle else None
+            self._speed_col = block.names.index(key.speed) if key.speed else None
         self.fs = 1.0 / block.dt if math.isfinite(block.dt) and block.dt > 0 else None
         if self.fs is None:
             raise ValueError("signal block without a sample period")
@@ -167,7 +230,7 @@ class DiagnosticsPipeline:
             self.reset()  # time went back (a looped replay, a restarted run): start afresh
         if self._ring is None:
             self._configure(block)
-        assert self._ring is not None and self.next_t is not None
+        assert self._ring is not None and self.next_t is not None and self.fs is not None
         out: list[Update] = []
         t = block.t
         eps = 1e-6 / self.fs
@@ -190,7 +253,8 @@ class DiagnosticsPipeline:
             rows[:, j + 1] = block.y[a:b, c]
         rows[:, -2] = block.y[a:b, self._angle_col] if self._angle_col is not None else np.nan
         rows[:, -1] = block.y[a:b, self._speed_col] if self._speed_col is not None else np.nan
-        self._ring.append(block.t[a:b], rows)  # type: ignore[union-attr]
+        assert self._ring is not None
+        self._ring.append(block.t[a:b], rows)
 
     # ------------------------------------------------------------------ analyses
     def analyse(self, t: float) -> Update:
@@ -220,28 +284,26 @@ class DiagnosticsPipeline:
                       flags=flags)
 
     # each analysis reads the window from ctx and may leave results there for the next one
-    def _shaft_hz(self, w: np.ndarray) -> float | None:
-        if self._speed_col is None and self._angle_col is None:
-            return None
-        if self._angle_col is not None:
-            ang = w[:, -2]
-            dur = w[-1, 0] - w[0, 0]
-            if dur > 0 and np.isfinite(ang).all():
-                return float((ang[-1] - ang[0]) / dur / (2 * np.pi))
-        return float(np.mean(w[:, -1])) / (2 * np.pi)
+    def _shaft_speed(self, w: np.ndarray) -> A.ShaftSpeed | None:
+        """The keyphasor shaft's speed over the window (:func:`A.estimate_shaft_speed`)."""
+        return A.estimate_shaft_speed(
+            w[:, 0], angle=w[:, -2] if self._angle_col is not None else None,
+            speed=w[:, -1] if self._speed_col is not None else None)
 
-    def _spectrum(self, ctx: "_Context") -> Status:
+    def _spectrum(self, ctx: _Context) -> Status:
         x = ctx.w[:, 1]
-        res = max(self.fs / x.size, self.settings.resolution or 2.0 / self.settings.window)
-        spec = A.amplitude_spectrum(x, self.fs, resolution=res)
+        assert self.channels is not None
+        res = max(ctx.fs / x.size, self.settings.resolution or 2.0 / self.settings.window)
+        spec = A.amplitude_spectrum(x, ctx.fs, resolution=res)
         peaks = A.find_peaks(spec, max_peaks=12)
         ctx.spec, ctx.peaks = spec, peaks
         ctx.spectrum_xy = (spec.frequencies, spec.amplitudes)
-        f_shaft = self._shaft_hz(ctx.w)
+        shaft = self._shaft_speed(ctx.w)
+        f_shaft = shaft.mean_hz if shaft is not None else None
         ctx.f_shaft = f_shaft
         labels: dict[float, str] = {}
-        if f_shaft and f_shaft > 0 and peaks.peaks:
-            ol = A.label_orders(peaks, {"shaft": f_shaft})
+        if shaft is not None and peaks.peaks:
+            ol = A.label_orders(peaks, {"shaft": shaft})
             labels = {lab.frequency: lab.label for lab in ol.by_shaft("shaft") if lab.label}
         lines = [{"f": p.frequency, "A": p.amplitude, "snr_db": p.snr_db,
                   **({"order": p.frequency / f_shaft, "label": labels.get(p.frequency, "")}
@@ -256,7 +318,7 @@ class DiagnosticsPipeline:
         values["dominant_hz"] = dom.frequency
         values["dominant_amplitude"] = dom.amplitude
         if len(self.channels) >= 2:
-            fs2 = A.full_spectrum(ctx.w[:, 1], ctx.w[:, 2], self.fs, resolution=res)
+            fs2 = A.full_spectrum(ctx.w[:, 1], ctx.w[:, 2], ctx.fs, resolution=res)
             wh = fs2.whirl(dom.frequency)
             values["whirl"] = wh.direction
             values["forward_radius"] = wh.forward_radius
@@ -265,14 +327,11 @@ class DiagnosticsPipeline:
         msg = f"dominant {dom.frequency:.4g} Hz" + (f" ({lab})" if lab else "")
         return Status("spectrum", OK, msg, values)
 
-    def _forced(self, ctx: "_Context") -> bool:
+    def _forced(self, ctx: _Context) -> bool:
         """True if the spectrum has a line at the keyphasor frequency (motion forced at it)."""
-        if not ctx.f_shaft or ctx.peaks is None:
-            return False
-        tol = 2.0 * ctx.peaks.resolution
-        return any(abs(p.frequency - ctx.f_shaft) <= tol for p in ctx.peaks.peaks)
+        return forced_at(ctx.peaks, ctx.f_shaft)
 
-    def _poincare(self, ctx: "_Context") -> Status:
+    def _poincare(self, ctx: _Context) -> Status:
         w = ctx.w
         states = w[:, 1:1 + len(self._cols)]
         mode = self.settings.section
@@ -281,7 +340,7 @@ class DiagnosticsPipeline:
             mode = "stroboscopic" if has_angle and self._forced(ctx) else "hyperplane"
         ctx.forced = mode == "stroboscopic"
         if mode == "stroboscopic" and has_angle and ctx.f_shaft:
-            per_rev = self.fs / ctx.f_shaft
+            per_rev = ctx.fs / ctx.f_shaft
             if per_rev < MIN_SAMPLES_PER_STROBE:  # aliased: a section would be garbage
                 raise A.AnalysisInputError(
                     f"{per_rev:.1f} samples per keyphasor period; a stroboscopic section needs "
@@ -291,44 +350,24 @@ class DiagnosticsPipeline:
             sec = A.stroboscopic_section(w[:, 0], states, angle=w[:, -2])
             kind = "stroboscopic (keyphasor)"
         elif states.shape[1] >= 2:
-            sec = A.hyperplane_section(w[:, 0], states, normal=[0.0, 1.0] + [0.0] * (states.shape[1] - 2),
+            sec = A.hyperplane_section(w[:, 0], states,
+                                       normal=[0.0, 1.0] + [0.0] * (states.shape[1] - 2),
                                        offset=float(np.mean(states[:, 1])), direction="positive")
             kind = "hyperplane y = mean, upward"
         else:
             raise A.InsufficientDataError("no keyphasor and a single channel: no section")
         cls = A.classify_section(sec)
-        if mode == "stroboscopic" and cls.kind == "quasi_periodic" and cls.cluster_centres.shape[0]:
-            cls = self._torus_or_interpolation(w, states, cls)
+        if mode == "stroboscopic":
+            cls = settle_interpolation_torus(w[:, 0], states, w[:, -2], cls)
         ctx.section = cls
-        ctx.points = sec.points[:, :2] if sec.points.ndim == 2 and sec.points.shape[1] >= 2 else None
+        ctx.points = sec.points[:,
+                                :2] if sec.points.ndim == 2 and sec.points.shape[1] >= 2 else None
         label = cls.kind + (f"-{cls.period}" if cls.period and cls.kind == "periodic" else "")
         return Status("poincare", OK, f"{label} ({cls.n_points} points, {kind})", {
             "kind": cls.kind, "period": cls.period or 0, "confidence": cls.confidence,
             "n_points": cls.n_points, "section": kind})
 
-    def _torus_or_interpolation(self, w: np.ndarray, states: np.ndarray, cls: Any) -> Any:
-        """A "small torus" whose size depends on the interpolation is a periodic orbit.
-
-        Sampled data strobed at an incommensurate keyphasor phase leave an interpolation error
-        that varies smoothly with the sampling phase: a periodic orbit then shows tiny closed
-        curves. Cubic and linear interpolation differ in error by orders of magnitude, a real
-        torus does not depend on the method: if the spread changes by more than 2x, the curve
-        is the interpolation's, and the orbit is period-n.
-        """
-        n = cls.cluster_centres.shape[0]
-        lin = A.stroboscopic_section(w[:, 0], states, angle=w[:, -2], method="linear")
-        cub_spread = cls.group_spread[n - 1]
-        lin_cls = A.classify_section(lin, max_period=n)
-        lin_spread = lin_cls.group_spread[n - 1]
-        if np.isfinite(lin_spread) and lin_spread > 2.0 * cub_spread:
-            return dataclasses.replace(
-                cls, kind="periodic", period=n, confidence=0.8,
-                reasons=cls.reasons + (f"the invariant curves are interpolation error (spread "
-                                       f"{cub_spread:.2g} cubic vs {lin_spread:.2g} linear x "
-                                       f"scale): period-{n}",))
-        return cls
-
-    def _lyapunov(self, ctx: "_Context") -> Status:
+    def _lyapunov(self, ctx: _Context) -> Status:
         """λ_max (Rosenstein) and the 0-1 test K, every ``lyapunov_every``-th update.
 
         They cost ~10x the rest of an update; in between, the last estimate is reported (with
@@ -337,13 +376,15 @@ class DiagnosticsPipeline:
         """
         w = ctx.w
         if w.shape[0] < self.settings.lyapunov_min_samples:
-            raise A.InsufficientDataError(f"{w.shape[0]} samples < {self.settings.lyapunov_min_samples}")
+            raise A.InsufficientDataError(
+                f"{w.shape[0]} samples < {self.settings.lyapunov_min_samples}")
         # due on schedule, and at every update while the window is still filling up (an
         # estimate from a short window must not stand in for a full one)
         due = (self._lyap_last is None
                or self.updates - self._lyap_last[0] >= self.settings.lyapunov_every
                or w.shape[0] > 1.05 * self._lyap_last[4])
         if not due:
+            assert self._lyap_last is not None
             _, res, k01, status, _ = self._lyap_last
             ctx.lyap, ctx.chaos01 = res, k01
             return status
@@ -357,14 +398,14 @@ class DiagnosticsPipeline:
             # resample to ~ 25 samples per dominant period when the signal is oversampled
             f_dom = self._dominant_hz(ctx)
             if f_dom is not None and f_dom > 0:
-                step = max(step, int(self.fs / (25.0 * f_dom) + 1e-6))
+                step = max(step, int(ctx.fs / (25.0 * f_dom) + 1e-6))
         xs = x[::step]
         if emb is None:
-            res = A.largest_lyapunov(xs, dt=step / self.fs)
+            res = A.largest_lyapunov(xs, dt=step / ctx.fs)
             self._embedding = _Embedding(res.delay, res.dimension, step,
                                          self._dominant_hz(ctx), uses=1)
         else:
-            res = A.largest_lyapunov(xs, dt=step / self.fs, delay=emb.delay,
+            res = A.largest_lyapunov(xs, dt=step / ctx.fs, delay=emb.delay,
                                      dimension=emb.dimension)
             emb.uses += 1
         ctx.lyap = res
@@ -380,15 +421,16 @@ class DiagnosticsPipeline:
                   "delay": res.delay, "dimension": res.dimension, "samples": int(xs.size),
                   "method": "rosenstein"}
         values["t_estimate"] = ctx.t
-        status = Status("lyapunov", OK, f"λ_max = {res.value:.4g} ± {res.uncertainty:.2g} 1/s", values)
+        status = Status("lyapunov", OK, f"λ_max = {res.value:.4g} ± {res.uncertainty:.2g} 1/s",
+                        values)
         self._lyap_last = (self.updates, res, ctx.chaos01, status, w.shape[0])
         return status
 
     @staticmethod
-    def _dominant_hz(ctx: "_Context") -> float | None:
+    def _dominant_hz(ctx: _Context) -> float | None:
         return ctx.peaks.peaks[0].frequency if ctx.peaks is not None and ctx.peaks.peaks else None
 
-    def _embedding_for(self, step_min: int, ctx: "_Context") -> "_Embedding | None":
+    def _embedding_for(self, step_min: int, ctx: _Context) -> _Embedding | None:
         """The cached delay embedding (with its decimation step) if it still fits, else None.
 
         Choosing the embedding (first AMI minimum, false nearest neighbours) is about half the
@@ -404,25 +446,14 @@ class DiagnosticsPipeline:
         f = self._dominant_hz(ctx)
         if (f is None) != (e.f_dominant is None):
             return None
-        if f is not None and abs(f - e.f_dominant) > 0.05 * e.f_dominant:
+        if f is not None and e.f_dominant is not None \
+                and abs(f - e.f_dominant) > 0.05 * e.f_dominant:
             return None
         return e
 
-    def _bases(self, ctx: "_Context") -> dict[str, float]:
-        bases = {k: float(v) for k, v in (self.info.get("base_frequencies_hz") or {}).items()
-                 if isinstance(v, (int, float)) and v > 0}
-        if ctx.f_shaft and ctx.f_shaft > 0:
-            # the measured keyphasor speed rescales the nominal bases (a speed ramp moves all
-            # of them together: they are fixed ratios of the driven speed)
-            key = f"f_{self._shaft_name}" if self._shaft_name else "f_shaft"
-            if key in bases:
-                ratio = ctx.f_shaft / bases[key]
-                bases = {k: v * ratio for k, v in bases.items()}
-            bases[key] = ctx.f_shaft
-        return bases
-
-    def _combination(self, ctx: "_Context") -> Status:
-        bases = self._bases(ctx)
+    def _combination(self, ctx: _Context) -> Status:
+        bases = A.base_frequencies(self.info.get("base_frequencies_hz"), ctx.f_shaft,
+                                   self._shaft_name)
         if ctx.peaks is None or not ctx.peaks.peaks:
             raise A.InsufficientDataError("no spectral lines")
         if len(bases) < 2:
@@ -434,22 +465,24 @@ class DiagnosticsPipeline:
               if isinstance(v, (int, float)) and v > 0] or None
         det = A.detect_combination_resonance(labels, natural_frequencies=fn)
         upd = self.flag_comb.update(ctx.t, det.score if np.isfinite(det.score) else 0.0)
-        lines = [{"f": lab.frequency, "A": lab.amplitude, "kind": lab.kind, "label": lab.label or ""}
+        lines = [{"f": lab.frequency, "A": lab.amplitude, "kind": lab.kind,
+                  "label": lab.label or ""}
                  for lab in labels.labels]
         values = {"bases_hz": bases, "score": det.score, "flagged": bool(upd.state),
-                  "lines": lines, "ambiguous": [ln["label"] for ln in lines if ln["kind"] == "ambiguous"]}
+                  "lines": lines,
+                  "ambiguous": [ln["label"] for ln in lines if ln["kind"] == "ambiguous"]}
         if upd.state:
             strongest = max(det.lines, key=lambda ln: ln.ratio, default=None) if det.lines else None
             lab = getattr(strongest, "label", "") if strongest is not None else ""
             return Status("combination", WARN, f"combination resonance {lab}".strip(), values)
         return Status("combination", OK, "no combination resonance", values)
 
-    def _regime(self, ctx: "_Context") -> Status:
+    def _regime(self, ctx: _Context) -> Status:
         lines = None
         if ctx.spec is not None:
             try:
-                lines = A.line_structure(ctx.spec, ctx.peaks,
-                                         forcing_frequency=(ctx.f_shaft or None) if ctx.forced else None)
+                forcing = (ctx.f_shaft or None) if ctx.forced else None
+                lines = A.line_structure(ctx.spec, ctx.peaks, forcing_frequency=forcing)
             except A.AnalysisError:
                 lines = None
         lam = ctx.lyap
@@ -471,7 +504,7 @@ class DiagnosticsPipeline:
             return Status("regime", WARN, f"chaotic (confidence {r.confidence:.2f})", values)
         return Status("regime", OK, f"{label} (confidence {r.confidence:.2f})", values)
 
-    def lyapunov_tolerance(self, ctx: "_Context") -> float:
+    def lyapunov_tolerance(self, ctx: _Context) -> float:
         """The "zero" band of λ [1/s]: 0.05 e-foldings per period of the dominant line.
 
         Regular signals stay within it (|λ T| < 0.05); the chaotic references of the analysis

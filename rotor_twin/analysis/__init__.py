@@ -42,8 +42,12 @@ from .orders import (
     OrderTrack,
     ShaftSpeed,
     Waterfall,
+    angle_from_pulses,
+    base_frequencies,
+    estimate_shaft_speed,
     label_orders,
     order_spectrum,
+    revolution_times,
     shaft_speed,
     shaft_speed_from_pulses,
     waterfall,
@@ -82,7 +86,8 @@ __all__ = [
     "amplitude_spectrum", "full_spectrum", "find_peaks",
     # orders and shaft speed
     "ShaftSpeed", "OrderLabel", "OrderLabels", "Waterfall", "OrderTrack", "shaft_speed",
-    "shaft_speed_from_pulses", "label_orders", "waterfall", "order_spectrum",
+    "shaft_speed_from_pulses", "estimate_shaft_speed", "base_frequencies", "revolution_times",
+    "angle_from_pulses", "label_orders", "waterfall", "order_spectrum",
     # combinations
     "CombinationCandidate", "CombinationLabel", "CombinationLabels", "CombinationLine",
     "CombinationResonance", "label_combinations", "detect_combination_resonance",

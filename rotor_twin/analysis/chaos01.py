@@ -6,8 +6,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import fft as sfft
 from numba import njit
+from scipy import fft as sfft
 from scipy.signal import resample_poly
 
 from rotor_twin.analysis._results import ResultMixin
@@ -137,7 +137,8 @@ def chaos01_test(x, *, subsample: int | str = "auto", n_c: int = 100,
 
 @njit(cache=True)
 def _translation(phi, c):  # pragma: no cover
-    """z_c(m) = sum_{j<=m} phi(j) exp(i j c) for every c (rows), j = 1..N, and S2 = [0, cumsum |z|^2].
+    """z_c(m) = sum_{j<=m} phi(j) exp(i j c) for every c (rows), j = 1..N, and
+    S2 = [0, cumsum |z|^2].
 
     exp(i j c) by rotation, re-anchored to the exact cos/sin every 128 steps (round-off
     stays ~1e-14; 10x faster than evaluating a complex exponential per j).

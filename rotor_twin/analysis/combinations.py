@@ -16,8 +16,8 @@ complexity is within ``ambiguity_margin`` of the simplest one; no label is guess
 from __future__ import annotations
 
 import functools
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -54,8 +54,10 @@ class CombinationLabel(ResultMixin):
 
     frequency: float
     amplitude: float
-    kind: str                 #: "harmonic" | "subharmonic" | "combination" | "ambiguous" | "unexplained"
-    label: str | None         #: the simplest candidate; "a | b" when ambiguous; None when unexplained
+    #: "harmonic" | "subharmonic" | "combination" | "ambiguous" | "unexplained"
+    kind: str
+    #: the simplest candidate; "a | b" when ambiguous; None when unexplained
+    label: str | None
     coefficients: tuple[float, ...] | None   #: None when ambiguous or unexplained
     candidates: tuple[CombinationCandidate, ...]  #: all candidates within the ambiguity margin
 
@@ -165,7 +167,8 @@ def _checked_inputs(peaks, bases, base_uncertainty, max_order, half_integer, tol
             "bases must be a mapping name -> frequency (Hz) with at least one entry")
     names = [str(k) for k in bases]
     fb = np.array([float(bases[k]) for k in bases])
-    require(np.all(np.isfinite(fb) & (fb > 0)), f"base frequencies {dict(bases)} must all be > 0 Hz")
+    require(np.all(np.isfinite(fb) & (fb > 0)),
+            f"base frequencies {dict(bases)} must all be > 0 Hz")
     if isinstance(base_uncertainty, Mapping):
         sb = np.array([float(base_uncertainty.get(k, 0.0)) for k in bases])
     else:
@@ -191,6 +194,7 @@ def _line_label(fi: float, ai: float, cands: tuple[CombinationCandidate, ...] | 
         return CombinationLabel(frequency=float(fi), amplitude=float(ai), kind="ambiguous",
                                 label=" | ".join(c.label for c in cands), coefficients=None,
                                 candidates=cands)
+    assert kind is not None  # one candidate: its kind is given
     return CombinationLabel(frequency=float(fi), amplitude=float(ai), kind=kind,
                             label=cands[0].label, coefficients=cands[0].coefficients,
                             candidates=cands)
@@ -290,7 +294,8 @@ class CombinationLine(ResultMixin):
     amplitude: float
     ratio: float                      #: amplitude / reference synchronous amplitude
     nearest_natural_frequency: float  #: NaN if no natural frequencies were given
-    detuning: float                   #: (f - fn) / fn of the nearest natural frequency (NaN if none)
+    #: (f - fn) / fn of the nearest natural frequency (NaN if none)
+    detuning: float
     near_natural: bool                #: within natural_tolerance (True if none were given)
     ambiguous: bool                   #: True if one of several candidates is a combination
     flagged: bool                     #: strong enough, near a natural frequency, unambiguous
@@ -334,7 +339,8 @@ def detect_combination_resonance(labels: CombinationLabels, *,
         require(fn.size > 0 and np.all(fn > 0), "natural_frequencies must be > 0 Hz")
 
     def is_1x(lab: CombinationLabel) -> bool:
-        return lab.kind == "harmonic" and max(abs(c) for c in lab.coefficients) == 1
+        return (lab.kind == "harmonic" and lab.coefficients is not None
+                and max(abs(c) for c in lab.coefficients) == 1)
 
     ok = [lab for lab in labels.labels if np.isfinite(lab.amplitude)]
     ref = [lab for lab in ok if is_1x(lab)] or [lab for lab in ok if lab.kind == "harmonic"] or ok
@@ -363,7 +369,7 @@ def detect_combination_resonance(labels: CombinationLabels, *,
         else:
             nat, det, near = float("nan"), float("nan"), True
         flagged = (not amb) and near and bool(ratio >= min_ratio)
-        lines.append(CombinationLine(label=lab.label, frequency=lab.frequency,
+        lines.append(CombinationLine(label=lab.label or "", frequency=lab.frequency,
                                      amplitude=lab.amplitude, ratio=float(ratio),
                                      nearest_natural_frequency=nat, detuning=float(det),
                                      near_natural=bool(near), ambiguous=amb, flagged=bool(flagged)))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 
 class AnalysisError(Exception):
     """Base class of every error raised by ``rotor_twin.analysis``."""
@@ -15,7 +17,7 @@ class InsufficientDataError(AnalysisError):
     """Too little data for the requested analysis (the message says how much is needed)."""
 
 
-def require(condition: bool, message: str) -> None:
+def require(condition: bool | np.bool_, message: str) -> None:
     """Raise :class:`AnalysisInputError` with ``message`` unless ``condition`` holds."""
     if not condition:
         raise AnalysisInputError(message)

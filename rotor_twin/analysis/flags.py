@@ -10,8 +10,8 @@ live node, a replayed bag and a direct call give the same transitions for the sa
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -65,13 +65,17 @@ class Flag:
     def __init__(self, on_threshold: float, off_threshold: float, min_dwell: float = 0.0, *,
                  direction: str = "above", initial: bool = False, name: str = "",
                  max_history: int = 1000) -> None:
-        require(direction in ("above", "below"), f"direction={direction!r} must be 'above' or 'below'")
+        require(direction in ("above", "below"),
+                f"direction={direction!r} must be 'above' or 'below'")
         on, off = float(on_threshold), float(off_threshold)
-        require(np.isfinite(on) and np.isfinite(off), "on_threshold and off_threshold must be finite")
+        require(np.isfinite(on) and np.isfinite(off),
+                "on_threshold and off_threshold must be finite")
         if direction == "above":
-            require(off <= on, f"off_threshold={off} must be <= on_threshold={on} for direction='above'")
+            require(off <= on,
+                    f"off_threshold={off} must be <= on_threshold={on} for direction='above'")
         else:
-            require(off >= on, f"off_threshold={off} must be >= on_threshold={on} for direction='below'")
+            require(off >= on,
+                    f"off_threshold={off} must be >= on_threshold={on} for direction='below'")
         require(np.isfinite(min_dwell) and min_dwell >= 0, f"min_dwell={min_dwell} must be >= 0 s")
         require(int(max_history) >= 1, f"max_history={max_history} must be >= 1")
         self.on_threshold, self.off_threshold = on, off
@@ -141,4 +145,5 @@ class Flag:
 
     def __repr__(self) -> str:
         return (f"Flag(name={self.name!r}, state={self.state}, on={self.on_threshold}, "
-                f"off={self.off_threshold}, min_dwell={self.min_dwell}, direction={self.direction!r})")
+                f"off={self.off_threshold}, min_dwell={self.min_dwell}, "
+                f"direction={self.direction!r})")

@@ -71,7 +71,8 @@ def theiler_nearest_neighbors(points: np.ndarray, theiler: int,
             and int(q.min()) >= 0 and int(q.max()) < M and _all_finite_2d(pts)):
         P = np.ascontiguousarray(pts)
         kd = _kd_build(P, _KD_LEAFSIZE)
-        nn, dist, settled = _kd_theiler_nearest(P, *kd, q, theiler, md, 50 * q.size + 10_000)
+        nn, dist, settled = _kd_theiler_nearest(  # type: ignore[call-arg]  # numba's stub
+            P, *kd, q, theiler, md, 50 * q.size + 10_000)  # takes no *args
         rest = np.flatnonzero(~settled)
     if rest.size:
         nn[rest], dist[rest] = _theiler_tree_nearest(pts, theiler, q[rest], tree, md)

@@ -12,19 +12,28 @@ smearing across the frequency axis.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Mapping, Sequence
+from typing import Any
 
 import numpy as np
-from scipy import fft as sfft
 from numpy.lib.stride_tricks import sliding_window_view
+from scipy import fft as sfft
 from scipy.interpolate import CubicSpline
 
 from ._results import ResultMixin
-from .errors import InsufficientDataError, require
-from .spectrum import (AmplitudeSpectrum, SpectralPeaks, _interp_offsets, _lines_of,
-                       _window_array, _window_key, amplitude_spectrum)
+from .errors import AnalysisError, InsufficientDataError, require
+from .spectrum import (
+    AmplitudeSpectrum,
+    SpectralPeaks,
+    _interp_offsets,
+    _lines_of,
+    _window_array,
+    _window_key,
+    amplitude_spectrum,
+)
 
 __all__ = [
     "ShaftSpeed",
@@ -34,6 +43,10 @@ __all__ = [
     "OrderTrack",
     "shaft_speed",
     "shaft_speed_from_pulses",
+    "estimate_shaft_speed",
+    "base_frequencies",
+    "revolution_times",
+    "angle_from_pulses",
     "label_orders",
     "waterfall",
     "order_spectrum",
@@ -103,6 +116,120 @@ def shaft_speed_from_pulses(pulse_times: Sequence[float] | np.ndarray) -> ShaftS
     duration = tc[-1] - tc[0]
     n_rev = tc.size - 1
     return _speed_from_crossings(tc, n_rev / duration, n_rev, duration)
+
+
+def estimate_shaft_speed(t: Sequence[float] | np.ndarray, *,
+                         angle: Sequence[float] | np.ndarray | None = None,
+                         pulses: Sequence[float] | np.ndarray | None = None,
+                         speed: Sequence[float] | np.ndarray | None = None) -> ShaftSpeed | None:
+    """The shaft speed over the window ``t`` from the best keyphasor signal there is.
+
+    The one rule of the diagnostics and the report, so that both label the same lines:
+
+    1. ``angle`` (rad, unwrapped, sampled at ``t``), when every sample is finite and it is
+       monotonic: :func:`shaft_speed`, the exact mean over the window;
+    2. else ``pulses`` (keyphasor times, s) inside ``[t[0], t[-1]]``, at least 3 of them:
+       :func:`shaft_speed_from_pulses`;
+    3. else ``speed`` (rad/s, sampled at ``t``): its mean over the window, the spread its
+       standard deviation (a speed channel is the commanded speed, no revolutions counted).
+
+    Returns None when none of them gives a speed > 0 Hz (a shaft at rest, no keyphasor).
+    """
+    tt = np.asarray(t, dtype=float)
+    if tt.size < 2:
+        return None
+    if angle is not None:
+        th = np.asarray(angle, dtype=float)
+        if th.shape == tt.shape and bool(np.isfinite(th).all()):
+            try:
+                s: ShaftSpeed | None = shaft_speed(tt, th)
+            except AnalysisError:   # not unwrapped, not monotonic: try the others
+                s = None
+            if s is not None and s.mean_hz > 0:
+                return s
+    if pulses is not None:
+        p = np.asarray(pulses, dtype=float)
+        p = p[(p >= tt[0]) & (p <= tt[-1])]
+        if p.size >= 3:
+            try:
+                return shaft_speed_from_pulses(p)
+            except AnalysisError:   # repeated pulse times
+                pass
+    if speed is not None:
+        w = np.asarray(speed, dtype=float)
+        if w.size and bool(np.isfinite(w).all()):
+            hz = float(np.mean(w)) / TWO_PI
+            if hz > 0:
+                duration = float(tt[-1] - tt[0])
+                return ShaftSpeed(mean_hz=hz, uncertainty_hz=float(np.std(w)) / TWO_PI,
+                                  min_hz=float(np.min(w)) / TWO_PI,
+                                  max_hz=float(np.max(w)) / TWO_PI,
+                                  n_revolutions=hz * duration, duration=duration)
+    return None
+
+
+def revolution_times(t: Sequence[float] | np.ndarray,
+                     angle: Sequence[float] | np.ndarray) -> np.ndarray:
+    """Once-per-revolution times (s): where the unwrapped ``angle`` (rad) crosses 2 pi k.
+
+    The keyphasor mark at angle 0: the crossing times are interpolated linearly between the
+    samples at t (for a negative rotation, the crossings of -2 pi k). Empty when fewer than 2
+    samples or any non-finite angle.
+    """
+    tt = np.asarray(t, dtype=float)
+    th = np.asarray(angle, dtype=float)
+    if th.size < 2 or not bool(np.isfinite(th).all()):
+        return np.empty(0)
+    sign = 1.0 if th[-1] >= th[0] else -1.0
+    k = np.floor(sign * th / TWO_PI)
+    i = np.nonzero(np.diff(k) != 0)[0]
+    lev = (k[i + 1] if sign > 0 else k[i]) * TWO_PI * sign
+    a0, a1 = th[i], th[i + 1]
+    w = np.where(a1 != a0, (lev - a0) / (a1 - a0), 0.0)
+    return tt[i] + w * (tt[i + 1] - tt[i])
+
+
+def angle_from_pulses(t: Sequence[float] | np.ndarray,
+                      pulses: Sequence[float] | np.ndarray) -> np.ndarray | None:
+    """An unwrapped shaft angle (rad) at the times t from once-per-revolution pulse times.
+
+    2 pi per pulse interval, linear in time between pulses (the angle is 0 at the first pulse
+    in the window); NaN outside the first and last pulse. None with fewer than 3 pulses inside
+    ``[t[0], t[-1]]``.
+    """
+    tt = np.asarray(t, dtype=float)
+    p = np.asarray(pulses, dtype=float)
+    p = p[(p >= tt[0]) & (p <= tt[-1])] if p.size and tt.size else p[:0]
+    if p.size < 3:
+        return None
+    inside = (tt >= p[0]) & (tt <= p[-1])
+    ang = np.full(tt.size, np.nan)
+    ang[inside] = TWO_PI * np.interp(tt[inside], p, np.arange(p.size, dtype=float))
+    return ang
+
+
+def base_frequencies(nominal: Mapping[str, Any] | None, shaft_hz: float | None,
+                     shaft: str | None = None) -> dict[str, float]:
+    """The base frequencies (Hz) of a window: the nominal ones rescaled by the measured speed.
+
+    ``nominal``: the scenario's ``base_frequencies_hz`` (name -> Hz at the nominal speed;
+    entries that are not finite numbers > 0 are ignored). The bases are fixed ratios of the
+    driven speed, so the measured speed ``shaft_hz`` of the keyphasor shaft rescales all of
+    them (a ramp moves them together): with ``key = "f_<shaft>"`` (``"f_shaft"`` for an
+    unnamed shaft), every base is multiplied by ``shaft_hz / nominal[key]`` when the key is
+    nominal, and ``key`` is set to ``shaft_hz``. Without a speed > 0 the nominal bases are
+    returned as they are.
+    """
+    bases = {str(k): float(v) for k, v in (nominal or {}).items()
+             if isinstance(v, (int, float)) and not isinstance(v, bool)
+             and math.isfinite(v) and v > 0}
+    if shaft_hz is not None and math.isfinite(shaft_hz) and shaft_hz > 0:
+        key = f"f_{shaft}" if shaft else "f_shaft"
+        if key in bases:
+            ratio = shaft_hz / bases[key]
+            bases = {k: v * ratio for k, v in bases.items()}
+        bases[key] = float(shaft_hz)
+    return bases
 
 
 # --------------------------------------------------------------------------------------
@@ -207,7 +334,8 @@ def label_orders(peaks: SpectralPeaks | Sequence[float], shafts, *,
                         break
             order_unc = float(np.hypot(ui / hz, abs(order) * unc / hz))
             if match is not None:
-                label, rat, num, den = _format_order(match), True, match.numerator, match.denominator
+                label, rat = _format_order(match), True
+                num, den = match.numerator, match.denominator
             else:
                 label, rat, num, den = f"{order:.2f}X", False, 0, 0
             entries.append(OrderLabel(frequency=float(fi), amplitude=float(ai), shaft=name,
@@ -349,7 +477,8 @@ def order_spectrum(t: Sequence[float] | np.ndarray, x: Sequence[float] | np.ndar
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)
     th = np.asarray(angle, dtype=float)
-    require(t.shape == x.shape == th.shape and t.ndim == 1, "t, x, angle must be 1-D of equal length")
+    require(t.shape == x.shape == th.shape and t.ndim == 1,
+            "t, x, angle must be 1-D of equal length")
     require(int(samples_per_rev) == samples_per_rev and samples_per_rev >= 4,
             f"samples_per_rev={samples_per_rev} must be an integer >= 4")
     require(interpolation in ("cubic", "linear"),
@@ -366,6 +495,7 @@ def order_spectrum(t: Sequence[float] | np.ndarray, x: Sequence[float] | np.ndar
         xr = CubicSpline(th, x)(grid)
     else:
         xr = np.interp(grid, th, x)
-    seg = None if revolutions_per_segment is None else int(revolutions_per_segment * samples_per_rev)
+    seg = (None if revolutions_per_segment is None
+           else int(revolutions_per_segment * samples_per_rev))
     return amplitude_spectrum(xr, float(samples_per_rev), segment_length=seg, overlap=overlap,
                               window=window, axis_unit="order")

@@ -35,8 +35,8 @@ a cloud or fractal set)
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 from numba import njit
@@ -71,7 +71,7 @@ class PoincareSection(ResultMixin):
     def __len__(self) -> int:
         return int(self.times.size)
 
-    def classify(self, **kwargs) -> "SectionClassification":
+    def classify(self, **kwargs) -> SectionClassification:
         """Shortcut for :func:`classify_section` (same keyword arguments)."""
         return classify_section(self, **kwargs)
 
@@ -293,7 +293,8 @@ def hyperplane_section(t: Sequence[float] | np.ndarray, states: Sequence | np.nd
 class SectionClassification(ResultMixin):
     """What the section points look like: periodic(n), closed curve, cloud, or too few."""
 
-    kind: str                  #: "periodic" | "quasi_periodic" | "scattered" | "transient" | "insufficient_data"
+    #: "periodic" | "quasi_periodic" | "scattered" | "transient" | "insufficient_data"
+    kind: str
     period: int | None         #: n for periodic (and the settling period for transient)
     confidence: float          #: in [0, 1]
     n_points: int
@@ -301,7 +302,8 @@ class SectionClassification(ResultMixin):
     group_spread: np.ndarray   #: r(n) for n = 1..len (NaN where too few points)
     roughness: float           #: radius roughness of the angle-ordered curve (NaN if not tested)
     angular_coverage: float    #: fraction of angle bins visited (NaN if not tested)
-    line_fraction: float       #: excess variance share of the 6 strongest lines of the sequence p_k (NaN if not tested)
+    #: excess variance share of the 6 strongest lines of the sequence p_k (NaN if not tested)
+    line_fraction: float
     settling_ratio: float      #: median distance to the period-n points, first vs last quarter
     cluster_centres: np.ndarray  #: (n, d) period-n points (empty unless periodic/transient)
     reasons: tuple[str, ...]
@@ -467,7 +469,8 @@ def classify_section(section: PoincareSection | np.ndarray, *, reference_scale: 
         scale = float(reference_scale)
     require(np.isfinite(scale) and scale > 0, f"reference_scale={scale} must be > 0")
     require(np.all(np.isfinite(p)), "section points contain NaN or inf")
-    require(int(max_period) == max_period and max_period >= 1, f"max_period={max_period} must be >= 1")
+    require(int(max_period) == max_period and max_period >= 1,
+            f"max_period={max_period} must be >= 1")
     require(0 < tolerance < 1, f"tolerance={tolerance} must be in (0, 1)")
     require(resolve_factor >= 1, f"resolve_factor={resolve_factor} must be >= 1")
     require(min_cycles >= 2, f"min_cycles={min_cycles} must be >= 2")
@@ -476,7 +479,8 @@ def classify_section(section: PoincareSection | np.ndarray, *, reference_scale: 
 
     def result(kind, period, conf, spreads, rough=np.nan, cov=np.nan, settle=np.nan,
                centres=empty, reasons=(), lines=np.nan):
-        return SectionClassification(kind=kind, period=period, confidence=float(np.clip(conf, 0, 1)),
+        return SectionClassification(kind=kind, period=period,
+                                     confidence=float(np.clip(conf, 0, 1)),
                                      n_points=m, reference_scale=scale, group_spread=spreads,
                                      roughness=float(rough), angular_coverage=float(cov),
                                      line_fraction=float(lines),

@@ -27,8 +27,9 @@ stationary record); with no usable evidence the answer is ``insufficient_data``.
 from __future__ import annotations
 
 import enum
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -36,8 +37,14 @@ from ._results import ResultMixin
 from .combinations import label_combinations
 from .errors import InsufficientDataError, require
 from .poincare import SectionClassification, classify_section, stroboscopic_section
-from .spectrum import (AmplitudeSpectrum, SpectralPeaks, _chi2_median, _kernel_envelope,
-                       amplitude_spectrum, find_peaks)
+from .spectrum import (
+    AmplitudeSpectrum,
+    SpectralPeaks,
+    _chi2_median,
+    _kernel_envelope,
+    amplitude_spectrum,
+    find_peaks,
+)
 
 __all__ = [
     "Regime",
@@ -50,7 +57,7 @@ __all__ = [
 ]
 
 
-class Regime(str, enum.Enum):
+class Regime(str, enum.Enum):  # noqa: UP042 - StrEnum would change str() and format() of a label
     """The regime labels (their ``.value`` is what ``to_dict`` writes)."""
 
     PERIODIC = "periodic"
@@ -81,7 +88,8 @@ class Evidence(ResultMixin):
 class LineStructure(ResultMixin):
     """How the spectral lines of a signal are organised."""
 
-    kind: str                    #: "harmonic" | "two_base" | "continuum" | "unexplained" | "no_lines"
+    #: "harmonic" | "two_base" | "continuum" | "unexplained" | "no_lines"
+    kind: str
     fundamental: float           #: f0 for harmonic (Hz), NaN otherwise
     period: int | None           #: forcing_frequency / f0 when forcing_frequency is given
     bases: tuple[float, ...]     #: the two bases for two_base
@@ -142,8 +150,10 @@ def line_structure(spectrum: AmplitudeSpectrum, peaks: SpectralPeaks | None = No
     """
     require(isinstance(spectrum, AmplitudeSpectrum) and spectrum.onesided,
             "spectrum must be a one-sided AmplitudeSpectrum")
-    require(int(max_period) == max_period and max_period >= 1, f"max_period={max_period} must be >= 1")
-    require(0 < explained_fraction <= 1, f"explained_fraction={explained_fraction} must be in (0, 1]")
+    require(int(max_period) == max_period and max_period >= 1,
+            f"max_period={max_period} must be >= 1")
+    require(0 < explained_fraction <= 1,
+            f"explained_fraction={explained_fraction} must be in (0, 1]")
     if forcing_frequency is not None:
         require(forcing_frequency > 0, f"forcing_frequency={forcing_frequency} must be > 0 Hz")
     if peaks is None:
@@ -178,11 +188,14 @@ def line_structure(spectrum: AmplitudeSpectrum, peaks: SpectralPeaks | None = No
 
     snr = np.array([p.snr_db for p in peaks.peaks])
 
+    cands: list[tuple[float, int | None]]
     if forcing_frequency is not None:
         cands = [(forcing_frequency / n, n) for n in range(1, int(max_period) + 1)]
     else:
         order = np.argsort(-a)[:3]
-        cands = sorted({(float(f[j]) / k, None) for j in order for k in range(1, int(max_period) + 1)},
+        unnumbered: set[tuple[float, int | None]] = {
+            (float(f[j]) / k, None) for j in order for k in range(1, int(max_period) + 1)}
+        cands = sorted(unnumbered,
                        key=lambda c: -c[0])
     cands = [(f0, n) for f0, n in cands if f0 >= 4.0 * float(tol.max())]
     shares = _explained_all(f, np.array([f0 for f0, _ in cands], dtype=float), tol, snr, lp,
@@ -198,8 +211,8 @@ def line_structure(spectrum: AmplitudeSpectrum, peaks: SpectralPeaks | None = No
             if e >= explained_fraction and e >= best_e - 1e-3 and worst < strict_snr_db:
                 harmonic = (f0, n, e)
                 break
-    common = dict(line_fraction=line_fraction, continuum_fraction=continuum_fraction,
-                  n_lines=int(f.size))
+    common: dict[str, Any] = dict(line_fraction=line_fraction,
+                                  continuum_fraction=continuum_fraction, n_lines=int(f.size))
     if continuum_fraction >= continuum_threshold:
         return LineStructure(kind="continuum", fundamental=float("nan"), period=None, bases=(),
                              explained_fraction=harmonic[2] if harmonic else 0.0, **common)
@@ -288,7 +301,8 @@ def classify_regime(*, section: SectionClassification | None = None,
     require(0 <= min_confidence <= 1, f"min_confidence={min_confidence} must be in [0, 1]")
     ev: list[Evidence] = []
     if section is not None:
-        require(isinstance(section, SectionClassification), "section must come from classify_section")
+        require(isinstance(section, SectionClassification),
+                "section must come from classify_section")
         ev.append(_section_vote(section))
     if lines is not None:
         require(isinstance(lines, LineStructure), "lines must come from line_structure")
@@ -314,7 +328,8 @@ def classify_regime(*, section: SectionClassification | None = None,
         d = float(section_dimension)
         w = WEIGHTS["section_dimension"]
         if d < 0.3:
-            ev.append(Evidence("section_dimension", "periodic", None, 1.0, w, f"D2 = {d:.2f} < 0.3"))
+            ev.append(Evidence("section_dimension", "periodic", None, 1.0, w,
+                               f"D2 = {d:.2f} < 0.3"))
         elif abs(d - 1.0) <= 0.1:
             ev.append(Evidence("section_dimension", "quasi_periodic", None, 0.7, w,
                                f"D2 = {d:.2f} ~ 1 (closed curve)"))
@@ -346,7 +361,8 @@ def classify_regime(*, section: SectionClassification | None = None,
     best = max(scores, key=lambda k: scores[k])
     conf = scores[best] / total_w
     # regular votes count for both regular regimes: do not let them alone decide between them
-    if best in ("periodic", "quasi_periodic") and abs(scores["periodic"] - scores["quasi_periodic"]) < 1e-12:
+    if best in ("periodic", "quasi_periodic") \
+            and abs(scores["periodic"] - scores["quasi_periodic"]) < 1e-12:
         return RegimeResult(regime=Regime.UNDETERMINED, period=None, confidence=conf,
                             scores=scores, evidence=tuple(ev),
                             reasons=tuple(reasons + ["regular, but nothing tells periodic from "

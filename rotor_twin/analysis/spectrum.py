@@ -32,12 +32,12 @@ sum of a forward circle Rf and a backward circle Rb (semi-axes Rf+Rb and |Rf-Rb|
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
-from scipy import fft as sfft
 from numpy.lib.stride_tricks import sliding_window_view
+from scipy import fft as sfft
 from scipy import ndimage, signal, stats
 
 from ._results import ResultMixin
@@ -66,7 +66,8 @@ def _window_array(window, n: int) -> np.ndarray:
     try:
         w = signal.get_window(window, n, fftbins=True)
     except (ValueError, TypeError) as exc:
-        raise AnalysisInputError(f"window={window!r} is not a scipy.signal window name: {exc}")
+        raise AnalysisInputError(
+            f"window={window!r} is not a scipy.signal window name: {exc}") from exc
     return np.asarray(w, dtype=float)
 
 
@@ -200,11 +201,11 @@ class AmplitudeSpectrum(ResultMixin):
         """True for a one-sided spectrum (real input)."""
         return True
 
-    def peaks(self, **kwargs) -> "SpectralPeaks":
+    def peaks(self, **kwargs) -> SpectralPeaks:
         """Shortcut for :func:`find_peaks` (same keyword arguments)."""
         return find_peaks(self, **kwargs)
 
-    def line_at(self, frequency: float, search_bins: int = 2) -> "Peak":
+    def line_at(self, frequency: float, search_bins: int = 2) -> Peak:
         """Interpolated line nearest ``frequency``: the largest bin within ``search_bins``.
 
         Useful to read a known line (1X, a mesh frequency) even when it is below the peak
@@ -354,7 +355,8 @@ def full_spectrum(x: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarr
     the radius of that circular whirl component. Knobs as in :func:`amplitude_spectrum`.
     """
     xa, ya = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    require(xa.shape == ya.shape, f"x and y must have the same shape, got {xa.shape} and {ya.shape}")
+    require(xa.shape == ya.shape,
+            f"x and y must have the same shape, got {xa.shape} and {ya.shape}")
     require(axis_unit in ("Hz", "order"), f"axis_unit={axis_unit!r} must be 'Hz' or 'order'")
     power, nseg, nseg_count, key, enbw = _welch(xa + 1j * ya, fs, segment_length, resolution,
                                                 overlap, window, detrend, onesided=False)
@@ -530,7 +532,8 @@ def _lines_of(peaks, resolution: float | None = None
             peaks.onesided
     f = np.atleast_1d(np.asarray(peaks, dtype=float))
     require(f.ndim == 1, "peaks must be SpectralPeaks or a 1-D sequence of frequencies")
-    require(resolution is not None and resolution > 0,
+    if resolution is None or not resolution > 0:
+        raise AnalysisInputError(
             "resolution (bin spacing, > 0) is required when peaks is a plain frequency list")
     return f, np.full(f.shape, np.nan), np.zeros(f.shape), float(resolution), bool(np.all(f >= 0))
 

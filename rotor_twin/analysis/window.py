@@ -8,8 +8,8 @@ gives the same windows.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -52,7 +52,8 @@ class RingBuffer:
     """
 
     def __init__(self, capacity: int, channels: int | Sequence[str] = 1) -> None:
-        require(int(capacity) == capacity and capacity >= 1, f"capacity={capacity} must be an integer >= 1")
+        require(int(capacity) == capacity and capacity >= 1,
+                f"capacity={capacity} must be an integer >= 1")
         if isinstance(channels, (int, np.integer)):
             require(channels >= 1, f"channels={channels} must be >= 1")
             names = tuple(f"ch{i}" for i in range(int(channels)))
@@ -85,7 +86,7 @@ class RingBuffer:
         """Time of the newest sample (None if empty)."""
         return None if self._size == 0 else float(self._t[(self._head - 1) % self.capacity])
 
-    def append(self, t: Sequence[float] | float, block) -> None:
+    def append(self, t: Sequence[float] | np.ndarray | float, block) -> None:
         """Append samples: ``t`` (m,) strictly increasing and after the newest sample,
         ``block`` (m, n_channels) (or (m,) for one channel, or (n_channels,) for m = 1).
         A block longer than the capacity keeps its newest rows."""

@@ -8,7 +8,8 @@
   amplitude-frequency curve of a :class:`rotor_twin.integrate.sweep.SweepResult`, forward and
   backward, as PNG and CSV.
 * :mod:`rotor_twin.report.figures`: the figure functions themselves (numpy arrays in, a
-  matplotlib Figure out), for notebooks.
+  matplotlib Figure out), for notebooks; :mod:`rotor_twin.report.panels` lays out the
+  report's panels from a bag and its diagnostics, :mod:`rotor_twin.report.html` writes them.
 """
 from __future__ import annotations
 
@@ -16,7 +17,7 @@ from typing import Any
 
 from rotor_twin.report.errors import NoSignalError, ReportError
 
-_LAZY = {"PeakLabel": "html", "ReportResult": "html", "write_report": "html",
+_LAZY = {"PeakLabel": "panels", "ReportResult": "html", "write_report": "html",
          "SweepPlots": "sweep_plots", "write_sweep_plots": "sweep_plots"}
 
 

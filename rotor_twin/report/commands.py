@@ -10,6 +10,10 @@
 
 Errors are raised as :class:`rotor_twin.errors.RotorTwinError` subclasses (one-line messages),
 which ``cli.main`` prints without a traceback.
+
+The report, the sweep and their plotting stack (matplotlib, the analyses, the integrators) are
+imported inside :func:`run_report` and :func:`run_sweep`: every ``rotor-twin`` command builds
+this parser, and those imports cost seconds. None of them hides an import cycle.
 """
 from __future__ import annotations
 
@@ -24,14 +28,14 @@ from typing import Any
 
 from rotor_twin.errors import ConfigError
 
-
 # --------------------------------------------------------------------------- report
 
 
 def add_report_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``report BAG [-o DIR] [--window S] [--max-samples N]`` to ``subparsers``."""
     p = subparsers.add_parser(
-        "report", help="figures and an HTML page of a recorded run (any bag with the twin's topics)",
+        "report",
+        help="figures and an HTML page of a recorded run (any bag with the twin's topics)",
         description="Read a bag, run the diagnostics over it and write the report: time traces "
                     "with flags, orbits with keyphasor dots, labelled amplitude and full spectra, "
                     "the waterfall of a run-up, the Poincaré section, λ_max and the regime over "
@@ -59,7 +63,9 @@ def default_report_dir(bag: str | Path) -> Path:
 
 
 def run_report(args: argparse.Namespace) -> int:
-    """Write the report of ``args.bag``; print what was written. Exit 0, or 3 for an incomplete bag."""
+    """Write the report of ``args.bag``; print what was written.
+
+    Exit 0, or 3 for an incomplete bag."""
     from rotor_twin.report.html import write_report
 
     if args.window is not None and not args.window > 0:
@@ -186,7 +192,8 @@ def run_sweep(args: argparse.Namespace) -> int:
                                    progress=False if args.no_progress else None,
                                    executor=executor)
     wall = time.perf_counter() - t0
-    out = Path(args.output) if args.output else Path("runs") / f"sweep-{sc.scenario.name}-{args.param}"
+    out = (Path(args.output) if args.output
+           else Path("runs") / f"sweep-{sc.scenario.name}-{args.param}")
     p_unit, c_units = _units(model, result.param)
     plots = write_sweep_plots(result, out, param_unit=p_unit, channel_units=c_units,
                               title=f"{sc.scenario.name}: {model.name}, {result.channels[0]} "
@@ -198,10 +205,12 @@ def run_sweep(args: argparse.Namespace) -> int:
                          for k, v in dataclasses.asdict(result.settings).items()},
             "model_params": {f.name: getattr(params, f.name) for f in dataclasses.fields(params)},
             "software": f"rotor-twin {__version__}", "command": " ".join(sys.argv),
-            "wall_s": wall, "regimes": {d: [list(r) for r in runs] for d, runs in plots.regimes.items()}}
+            "wall_s": wall,
+            "regimes": {d: [list(r) for r in runs] for d, runs in plots.regimes.items()}}
     (out / "sweep_info.json").write_text(json.dumps(info, indent=1, default=str))
     for d, runs in plots.regimes.items():
-        text = ", ".join(f"{r} [{a:.5g}..{b:.5g}]" if a != b else f"{r} [{a:.5g}]" for a, b, r in runs)
+        text = ", ".join(f"{r} [{a:.5g}..{b:.5g}]" if a != b else f"{r} [{a:.5g}]"
+                         for a, b, r in runs)
         print(f"  {d:<8} {text}")
     print(f"rotor-twin: {len(result)} steps in {wall:.1f} s -> {plots.bifurcation_png}, "
           f"{plots.amplitude_png}, {plots.points_csv}")

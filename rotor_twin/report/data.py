@@ -15,6 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from rotor_twin.bag.reader import open_bag
+from rotor_twin.pipeline import KeyphasorShaft, keyphasor_shaft, pick_channels
 from rotor_twin.report.errors import NoSignalError
 from rotor_twin_msgs_py import topics as T
 from rotor_twin_msgs_py.blocks import ContractError, decode_scenario, msg_to_block, stamp_to_ns
@@ -25,15 +27,6 @@ MAX_ORBITS = 4      #: bearings whose orbit is drawn
 
 
 @dataclass(frozen=True)
-class ShaftRef:
-    """The keyphasor shaft of a report: its name and angle/speed channels (if recorded)."""
-
-    name: str
-    angle: str | None
-    speed: str | None
-
-
-@dataclass(frozen=True)
 class ChannelPlan:
     """Which channels the report draws, chosen from the stream's names, units and the scenario."""
 
@@ -41,7 +34,7 @@ class ChannelPlan:
     displacements: tuple[str, ...]
     forces: tuple[str, ...]
     orbits: tuple[tuple[str, str], ...]
-    shaft: ShaftRef | None
+    shaft: KeyphasorShaft | None     #: the diagnostics' keyphasor shaft (:func:`keyphasor_shaft`)
     omitted: dict[str, int] = field(default_factory=dict)
 
     def columns(self) -> list[str]:
@@ -52,9 +45,9 @@ class ChannelPlan:
             if n not in names:
                 names.append(n)
         if self.shaft is not None:
-            for n in (self.shaft.angle, self.shaft.speed):
-                if n and n not in names:
-                    names.append(n)
+            for c in (self.shaft.angle, self.shaft.speed):
+                if c and c not in names:
+                    names.append(c)
         return names
 
 
@@ -73,8 +66,6 @@ def _partner(name: str, names: tuple[str, ...]) -> str | None:
 def plan_channels(names: tuple[str, ...], units: tuple[str, ...], info: dict[str, Any],
                   wanted: list[str] | None = None) -> ChannelPlan:
     """Choose the channels to draw (see the module docstring); ``wanted`` = analysed channels."""
-    from rotor_twin.pipeline import pick_channels
-
     unit = dict(zip(names, units))
     qty = _quantities(info)
     wanted = list(wanted or []) or list((info.get("diagnostics") or {}).get("channels") or [])
@@ -102,28 +93,13 @@ def plan_channels(names: tuple[str, ...], units: tuple[str, ...], info: dict[str
         p = _partner(n, names)
         if p is not None and (n, p) not in pairs and p in disp_all:
             pairs.append((n, p))
-    shaft = _shaft(names, units, info)
+    shaft = keyphasor_shaft(names, units, info)
     omitted = {"displacements": max(0, len(disp) - MAX_TRACES),
                "forces": max(0, len(forces_all) - MAX_FORCES),
                "orbits": max(0, len(pairs) - MAX_ORBITS)}
     return ChannelPlan(analysed=analysed, displacements=tuple(disp[:MAX_TRACES]),
                        forces=tuple(forces_all[:MAX_FORCES]), orbits=tuple(pairs[:MAX_ORBITS]),
                        shaft=shaft, omitted={k: v for k, v in omitted.items() if v})
-
-
-def _shaft(names: tuple[str, ...], units: tuple[str, ...], info: dict[str, Any]) -> ShaftRef | None:
-    shafts = [s for s in info.get("shafts") or [] if isinstance(s, dict) and "name" in s]
-    want = (info.get("diagnostics") or {}).get("poincare_shaft") or ""
-    chosen = next((s for s in shafts if s["name"] == want), shafts[0] if shafts else None)
-    if chosen is not None:
-        ang = chosen.get("angle") if chosen.get("angle") in names else None
-        spd = chosen.get("speed") if chosen.get("speed") in names else None
-        return ShaftRef(str(chosen["name"]), ang, spd)
-    ang = next((n for n, u in zip(names, units) if u == "rad" and n.startswith("theta")), None)
-    spd = next((n for n, u in zip(names, units) if u == "rad/s" and n.startswith("Omega")), None)
-    if ang is None and spd is None:
-        return None
-    return ShaftRef((ang or spd or "shaft").split("_", 1)[-1], ang, spd)
 
 
 @dataclass
@@ -187,7 +163,6 @@ class BagData:
 def load_bag(path: str | Path, *, max_samples: int = 1_000_000,
              analysed: list[str] | None = None) -> BagData:
     """Read the report's channels, keyphasor events and scenario from a bag (see module doc)."""
-    from rotor_twin.bag.reader import open_bag
 
     if max_samples < 16:
         raise ValueError(f"max_samples: must be >= 16 (got {max_samples})")
@@ -219,7 +194,8 @@ def load_bag(path: str | Path, *, max_samples: int = 1_000_000,
             if m.topic == T.KEYPHASOR.name:
                 try:
                     d = m.decoded
-                    kp.setdefault(str(d.source) or "shaft", []).append(stamp_to_ns(d.time_ref) * 1e-9)
+                    kp.setdefault(str(d.source) or "shaft",
+                                  []).append(stamp_to_ns(d.time_ref) * 1e-9)
                 except AttributeError:
                     pass
                 continue
@@ -250,7 +226,8 @@ def load_bag(path: str | Path, *, max_samples: int = 1_000_000,
         summary, complete = report.summary(), bool(report.complete)
     if layout is None or plan is None or not blocks:
         raise NoSignalError(f"{path}: no decodable signal block on {T.SIGNALS.name}"
-                            + (f" ({bad_blocks} did not follow the contract)" if bad_blocks else ""))
+                            + (f" ({bad_blocks} did not follow the contract)" if bad_blocks
+                               else ""))
     t = np.concatenate([b[0] for b in blocks])
     y = np.concatenate([b[1] for b in blocks])
     if t.size > max_samples:
@@ -281,10 +258,10 @@ def load_bag(path: str | Path, *, max_samples: int = 1_000_000,
     gaps = len(data.segments()) - 1
     if gaps:
         seg = data.tail_segment()
-        notes.append(f"{gaps} gap(s) in the signal: spectra, sections and the waterfall use the last "
-                     f"gap-free {t[seg.stop - 1] - t[seg.start]:.4g} s")
+        notes.append(f"{gaps} gap(s) in the signal: spectra, sections and the waterfall use "
+                     f"the last gap-free {t[seg.stop - 1] - t[seg.start]:.4g} s")
     return data
 
 
-__all__ = ["BagData", "ChannelPlan", "MAX_FORCES", "MAX_ORBITS", "MAX_TRACES", "ShaftRef",
+__all__ = ["BagData", "ChannelPlan", "MAX_FORCES", "MAX_ORBITS", "MAX_TRACES",
            "load_bag", "plan_channels"]

@@ -7,8 +7,13 @@ small (under 300 KB for the default 1400 px wide page).
 """
 from __future__ import annotations
 
+import io
 from pathlib import Path
 from typing import Any
+
+from PIL import Image
+
+from rotor_twin.report.style import new_figure, png_bytes, styled
 
 #: rows of the page (figures not drawn are left out; an emptied row disappears)
 DEFAULT_ROWS: tuple[tuple[str, ...], ...] = (("traces", "poincare"), ("spectrum", "regime"),
@@ -16,12 +21,6 @@ DEFAULT_ROWS: tuple[tuple[str, ...], ...] = (("traces", "poincare"), ("spectrum"
 
 
 def _header_image(lines: list[str], width: int) -> Any:
-    import io
-
-    from PIL import Image
-
-    from rotor_twin.report.style import new_figure, png_bytes, styled
-
     with styled():
         fig = new_figure(width=width / 100.0, height=0.28 * len(lines) + 0.25)
         fig.set_layout_engine(None)
@@ -41,8 +40,6 @@ def report_screenshot(result: Any, out: str | Path, *,
     row fills ``width`` pixels. Figures that were not drawn are skipped. ``colors``: palette
     size of the quantised PNG.
     """
-    from PIL import Image
-
     laid = [[result.figures[k] for k in r if k in result.figures] for r in rows]
     laid = [r for r in laid if r]
     if not laid:
@@ -53,7 +50,8 @@ def report_screenshot(result: Any, out: str | Path, *,
         ims = [Image.open(p).convert("RGB") for p in r]
         height = width / sum(im.width / im.height for im in ims)
         tiles.append([im.resize((max(1, int(round(im.width * height / im.height))),
-                                 max(1, int(round(height)))), Image.LANCZOS) for im in ims])
+                                 max(1, int(round(height)))), Image.Resampling.LANCZOS)
+                      for im in ims])
     h = result.header
     head = _header_image([
         f"rotor-twin report: {h.get('scenario', '')}",
@@ -80,8 +78,6 @@ def report_screenshot(result: Any, out: str | Path, *,
 
 def shrink_png(path: str | Path, colors: int = 192) -> Path:
     """Palette-quantise a PNG in place (figures are flat colours: the look is kept)."""
-    from PIL import Image
-
     p = Path(path)
     im = Image.open(p).convert("RGB")
     im.quantize(colors=colors, method=Image.Quantize.MEDIANCUT,

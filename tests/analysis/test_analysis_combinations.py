@@ -7,8 +7,13 @@ import json
 import numpy as np
 import pytest
 
-from rotor_twin.analysis import (AnalysisInputError, amplitude_spectrum,
-                                 detect_combination_resonance, find_peaks, label_combinations)
+from rotor_twin.analysis import (
+    AnalysisInputError,
+    amplitude_spectrum,
+    detect_combination_resonance,
+    find_peaks,
+    label_combinations,
+)
 
 FS = 2000.0
 T = np.arange(2 ** 16) / FS

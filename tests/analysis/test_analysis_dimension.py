@@ -11,8 +11,11 @@ import pytest
 from scipy.spatial.distance import pdist
 
 import systems
-from rotor_twin.analysis.dimension import (CorrelationDimensionResult, correlation_dimension,
-                                           correlation_sum)
+from rotor_twin.analysis.dimension import (
+    CorrelationDimensionResult,
+    correlation_dimension,
+    correlation_sum,
+)
 from rotor_twin.analysis.errors import AnalysisInputError, InsufficientDataError
 
 

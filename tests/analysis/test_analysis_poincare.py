@@ -9,8 +9,12 @@ import numpy as np
 import pytest
 
 import systems
-from rotor_twin.analysis import (AnalysisInputError, classify_section, hyperplane_section,
-                                 stroboscopic_section)
+from rotor_twin.analysis import (
+    AnalysisInputError,
+    classify_section,
+    hyperplane_section,
+    stroboscopic_section,
+)
 
 TP = 2 * np.pi
 T = np.arange(0, 300 * TP, TP / 32)
@@ -36,7 +40,7 @@ def _noisy(x: np.ndarray, level: float, seed: int = 11) -> np.ndarray:
     return x + level * x.std(axis=0) * np.random.default_rng(seed).standard_normal(x.shape)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _ueda():
     """Ueda's chaotic Duffing x'' + 0.05 x' + x^3 = 7.5 cos t, 300 forcing periods."""
     n = 300 * 32
@@ -83,7 +87,8 @@ def test_hyperplane_section_directions_and_accuracy():
     assert len(hyperplane_section(t, x, [1.0, 0.0, 0.0], direction="both")) == 40
     # offset and oblique normal: x + y = 1 crossed upwards at t = 2 pi k (+ pi/2)
     ob = hyperplane_section(t, x, [1.0, 1.0, 0.0], 1.0, direction="negative")
-    assert np.allclose(ob.points[:, 0] + ob.points[:, 1], 1.0, atol=1e-9)  # on the plane by construction
+    # on the plane by construction
+    assert np.allclose(ob.points[:, 0] + ob.points[:, 1], 1.0, atol=1e-9)
 
 
 @pytest.mark.parametrize("kind,period", [("p1", 1), ("p2", 2), ("p3", 3)])
@@ -147,7 +152,8 @@ def test_transient_and_insufficient_data():
     v = -np.sin(t) - 2.0 * decay * np.sqrt(2) * np.sin(np.sqrt(2) * t)
     cls = stroboscopic_section(t, np.column_stack([x, v]), excitation_period=TP).classify()
     assert cls.kind == "transient" and cls.period == 1, cls.reasons
-    few = stroboscopic_section(T[: 32 * 3], _synthetic("p1")[: 32 * 3], excitation_period=TP).classify()
+    few = stroboscopic_section(T[: 32 * 3], _synthetic("p1")[: 32 * 3],
+                               excitation_period=TP).classify()
     assert few.kind == "insufficient_data" and few.confidence == 0.0
     # a cloud needs many points before it is called anything
     short = stroboscopic_section(_ueda().t[: 32 * 40], _ueda().y[: 32 * 40], excitation_period=TP)

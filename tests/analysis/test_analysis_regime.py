@@ -9,15 +9,22 @@ import numpy as np
 import pytest
 
 import systems
-from rotor_twin.analysis import (Regime, amplitude_spectrum, classify_regime, classify_section,
-                                 line_structure, regime_from_signal, stroboscopic_section)
+from rotor_twin.analysis import (
+    Regime,
+    amplitude_spectrum,
+    classify_regime,
+    classify_section,
+    line_structure,
+    regime_from_signal,
+    stroboscopic_section,
+)
 
 TP = 2 * np.pi
 OMEGA = 1.2                     # double-well Duffing forcing frequency
 PER = TP / OMEGA
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _duffing(gamma: float):
     """Double-well Duffing x'' + 0.3 x' - x + x^3 = gamma cos(1.2 t), 200 periods after 200."""
     n = 200 * 32
@@ -66,7 +73,8 @@ def _synthetic(kind, n_periods=300):
     return t, np.column_stack([x, v])
 
 
-@pytest.mark.parametrize("kind,regime,period", [("p2", Regime.PERIODIC, 2), ("p3", Regime.PERIODIC, 3),
+@pytest.mark.parametrize("kind,regime,period", [("p2", Regime.PERIODIC, 2),
+                                                ("p3", Regime.PERIODIC, 3),
                                                 ("qp", Regime.QUASI_PERIODIC, None)])
 @pytest.mark.parametrize("noise", [0.0, 0.03])
 def test_synthetic_regimes(kind, regime, period, noise):
@@ -112,7 +120,8 @@ def test_evidence_combination_rules():
     assert conflict.regime in (Regime.UNDETERMINED, Regime.CHAOTIC)
     assert conflict.confidence < 0.7
     # numbers only: both say chaos -> chaotic; both say regular -> cannot tell which regular
-    assert classify_regime(lyapunov=0.9, lyapunov_uncertainty=0.05, chaos01_k=0.97).regime == Regime.CHAOTIC
+    assert classify_regime(lyapunov=0.9, lyapunov_uncertainty=0.05,
+                           chaos01_k=0.97).regime == Regime.CHAOTIC
     assert classify_regime(lyapunov=-0.1, chaos01_k=0.01).regime == Regime.UNDETERMINED
     # an exponent inside its own uncertainty band does not vote
     weak = classify_regime(lyapunov=0.02, lyapunov_uncertainty=0.02)
@@ -127,7 +136,8 @@ def test_evidence_combination_rules():
     d = np.exp(-0.02 * tt)
     yy = np.column_stack([np.cos(tt) + 2 * d * np.cos(np.sqrt(2) * tt),
                           -np.sin(tt) - 2 * d * np.sqrt(2) * np.sin(np.sqrt(2) * tt)])
-    tr = classify_regime(section=classify_section(stroboscopic_section(tt, yy, excitation_period=TP)),
+    tr = classify_regime(section=classify_section(
+                             stroboscopic_section(tt, yy, excitation_period=TP)),
                          chaos01_k=0.01)
     assert tr.regime == Regime.TRANSIENT and tr.period == 1
 

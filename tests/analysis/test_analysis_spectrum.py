@@ -7,9 +7,18 @@ import json
 import numpy as np
 import pytest
 
-from rotor_twin.analysis import (AnalysisInputError, InsufficientDataError, amplitude_spectrum,
-                                 find_peaks, full_spectrum, label_orders, order_spectrum,
-                                 shaft_speed, shaft_speed_from_pulses, waterfall)
+from rotor_twin.analysis import (
+    AnalysisInputError,
+    InsufficientDataError,
+    amplitude_spectrum,
+    find_peaks,
+    full_spectrum,
+    label_orders,
+    order_spectrum,
+    shaft_speed,
+    shaft_speed_from_pulses,
+    waterfall,
+)
 
 FS = 1000.0
 T = np.arange(20000) / FS

@@ -17,11 +17,22 @@ import numpy as np
 import pytest
 
 import systems
-from oracles.analysis import (group_spread_sequential, kc_reference, kernel_dtft,
-                              label_combinations_reference, reference_scale_exact,
-                              ring_buffer_last_reference, welch_reference)
-from rotor_twin.analysis import (amplitude_spectrum, classify_section, find_peaks, full_spectrum,
-                                 stroboscopic_section)
+from oracles.analysis import (
+    group_spread_sequential,
+    kc_reference,
+    kernel_dtft,
+    label_combinations_reference,
+    reference_scale_exact,
+    ring_buffer_last_reference,
+    welch_reference,
+)
+from rotor_twin.analysis import (
+    amplitude_spectrum,
+    classify_section,
+    find_peaks,
+    full_spectrum,
+    stroboscopic_section,
+)
 from rotor_twin.analysis import poincare as P
 from rotor_twin.analysis import spectrum as S
 
@@ -33,7 +44,7 @@ FS = 1000.0
 # --------------------------------------------------------------------------------------
 # representative signals
 # --------------------------------------------------------------------------------------
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _signals() -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """(x, y) probe-like pairs: periodic, period-2, quasi-periodic, chaotic, noisy."""
     t = np.arange(16000) / FS

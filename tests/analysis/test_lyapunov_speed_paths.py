@@ -16,8 +16,11 @@ import numpy as np
 import pytest
 
 import systems
-from oracles.analysis import (divergence_sums_reference, theiler_nearest_brute_force,
-                              theiler_nearest_knn)
+from oracles.analysis import (
+    divergence_sums_reference,
+    theiler_nearest_brute_force,
+    theiler_nearest_knn,
+)
 from rotor_twin.analysis import embedding as E
 from rotor_twin.analysis import lyapunov as L
 from rotor_twin.analysis import neighbors as N

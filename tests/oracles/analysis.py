@@ -38,7 +38,8 @@ from rotor_twin.analysis.spectrum import (
 )
 from rotor_twin.analysis.window import RingBuffer, WindowData
 
-__all__ = ["welch_reference", "kernel_dtft", "group_spread_sequential", "kc_reference", "label_combinations_reference",
+__all__ = ["welch_reference", "kernel_dtft", "group_spread_sequential", "kc_reference",
+           "label_combinations_reference",
            "divergence_sums_reference", "ring_buffer_last_reference", "theiler_nearest_knn",
            "theiler_nearest_brute_force", "reference_scale_exact"]
 

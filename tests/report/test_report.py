@@ -16,7 +16,8 @@ from rotor_twin.config import load_scenario
 from rotor_twin.offline import simulate_to_bag
 from rotor_twin.pipeline import Update
 from rotor_twin.report import figures as F
-from rotor_twin.report.html import flag_bands, pretty_combination, write_report
+from rotor_twin.report.html import write_report
+from rotor_twin.report.panels import flag_bands, pretty_combination
 from rotor_twin.report.style import si_scale
 from rotor_twin_msgs_py import topics as T
 from rotor_twin_msgs_py.diagnostics import ERROR, OK, WARN, Status
@@ -148,7 +149,8 @@ def test_torus_peak_labels_match_an_independent_analysis(torus):
     speed = A.shaft_speed(t, y[:, 2])
     ol = A.label_orders(peaks, {"rotor": speed}).labels("rotor")
     assert len(res.peak_labels) == len(peaks.peaks) > 3
-    np.testing.assert_allclose([p.frequency for p in res.peak_labels], peaks.frequencies, rtol=1e-12)
+    np.testing.assert_allclose([p.frequency for p in res.peak_labels], peaks.frequencies,
+                               rtol=1e-12)
     assert [p.order for p in res.peak_labels] == ol
     # what the figure shows is these labels (one base frequency: no combination labels)
     assert res.drawn_labels["spectrum"][:len(ol)] == ol
@@ -256,7 +258,8 @@ def test_keyphasor_topic_alone_gives_orders_dots_and_a_stroboscopic_section(tmp_
     assert fwd.frequency == pytest.approx(F1, abs=0.05) and fwd.order == "1X"
     assert bwd.frequency == pytest.approx(-F2, abs=0.05) and bwd.order == f"{-F2 / F1:.2f}X"
     assert res.section_mode == "stroboscopic"
-    assert "keyphasor" not in res.missing and "dots from the keyphasor topic" in res.html.read_text()
+    assert "keyphasor" not in res.missing
+    assert "dots from the keyphasor topic" in res.html.read_text()
     _check_png(res.figures["poincare"])
 
 
@@ -301,7 +304,8 @@ def test_time_traces_shade_the_flags_and_keep_units():
                         [F.FlagBand(2.0, 4.0, "chaos", "WARN")], zoom=(9.0, 10.0))
     main, zoom = fig.axes[0], fig.axes[1]
     assert main.get_ylabel() == "displacement [µm]"
-    spans = [p for p in main.patches if abs(p.get_x() - 2.0) < 1e-9 and abs(p.get_width() - 2.0) < 1e-9]
+    spans = [p for p in main.patches
+             if abs(p.get_x() - 2.0) < 1e-9 and abs(p.get_width() - 2.0) < 1e-9]
     assert len(spans) == 1
     assert main.get_legend() is not None and "flag: chaos (WARN)" in [
         t.get_text() for t in main.get_legend().get_texts()]
@@ -322,7 +326,7 @@ def test_si_scale_and_combination_text():
 
 def test_combination_labels_come_from_the_scenario_bases():
     """Two base frequencies: lines get their combination label next to the order."""
-    from rotor_twin.report.html import label_peaks
+    from rotor_twin.report.panels import label_peaks
 
     fs, n = 2000.0, 8000
     t = np.arange(n) / fs
