@@ -271,6 +271,18 @@ def test_interface_shapes_packing_equilibrium_and_stroboscopic_default():
     np.testing.assert_array_equal(a, strobe[-1])
 
 
+def test_a_speed_ramp_integrates_the_shaft_angle_with_a_continuous_phase():
+    m = _scenario_model("no_contact")
+    state = m.initial_state()
+    a = m.advance(state, 0.0, 5000, DT, 100.0, 200.0)     # 0.5 s ramp 100 -> 200 rad/s
+    b = m.advance(state, 0.5, 1000, DT, 200.0, 200.0)
+    i_th, i_om = m.channel_index("theta_rotor"), m.channel_index("Omega_rotor")
+    np.testing.assert_allclose(a.y[:, i_om], 100.0 + 200.0 * a.t, rtol=1e-12)
+    # θ' = Ω(t) is linear in t, which RK4 integrates exactly: θ = 100 t + 100 t²
+    np.testing.assert_allclose(a.y[:, i_th], 100.0 * a.t + 100.0 * a.t ** 2, rtol=1e-12)
+    np.testing.assert_allclose(b.y[:, i_th], 75.0 + 200.0 * (b.t - 0.5), rtol=1e-12)
+
+
 def test_advance_raises_divergence_error_beyond_r_max():
     P = dataclasses.replace(JeffcottRubParams(), mu=0.4, Omega=300.0, r_max=2e-3)
     m = JeffcottRub(P)   # dry friction strong enough to roll: eq. (9) wants r = 14 mm
