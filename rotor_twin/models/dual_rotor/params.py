@@ -5,6 +5,11 @@ speeds of its resonances (Sects. 2 and 4); every structural number is deferred t
 (MSSP 185, 2023, 109805), which we do not have. All other values are *chosen* (say so in
 ``doc``) and calibrated so that the linear critical speeds sit at the paper's resonances, see
 docs/models/dual_rotor.md.
+
+Beside the table: the two packed forms of the model's numbers. :func:`pack` builds the flat
+vector of :meth:`DualRotor.packed` (header slots ``H_*``, then the reduced matrices);
+:func:`kernel_data` lays the same numbers out for the compiled kernels (:class:`KernelData`,
+scalar slots ``S_*``, padded and transposed matrices, see :mod:`.equations`).
 """
 from __future__ import annotations
 
