@@ -18,6 +18,13 @@ from rotor_twin_msgs_py import (
     encode_scenario,
     msg_to_block,
 )
+from rotor_twin_msgs_py.tables import (
+    POINCARE_COLUMNS,
+    SPECTRUM_COLUMNS,
+    msg_to_table,
+    table_to_rclpy,
+    table_to_rosbags,
+)
 
 TS = get_typestore(Stores.ROS2_JAZZY)
 
@@ -51,6 +58,43 @@ def test_rclpy_bytes_decode_with_rosbags_and_back():
     # the padding bytes may differ (rclpy leaves them uninitialised); the content may not
     _same(blk, msg_to_block(deserialize_message(bytes(raw2), Float64MultiArray)))
     assert len(raw2) == len(raw)
+
+
+def _table_as_the_node_built_it(t: float, data, label: str) -> Float64MultiArray:
+    """The diagnostics node's own construction of a table message before it moved here."""
+    import array
+
+    from std_msgs.msg import MultiArrayDimension
+
+    arr = np.column_stack(data) if isinstance(data, tuple) else np.asarray(data)
+    m = Float64MultiArray()
+    m.layout.dim = [MultiArrayDimension(label=f"t={t!r}", size=arr.shape[0], stride=arr.size),
+                    MultiArrayDimension(label=label, size=arr.shape[1], stride=arr.shape[1])]
+    m.data = array.array("d", np.ascontiguousarray(arr, dtype=float).tobytes())
+    return m
+
+
+@pytest.mark.parametrize("columns", [SPECTRUM_COLUMNS, POINCARE_COLUMNS])
+@pytest.mark.parametrize("as_tuple", [True, False])
+def test_spectrum_and_poincare_tables_have_the_same_bytes_as_before_and_round_trip(columns,
+                                                                                   as_tuple):
+    rng = np.random.default_rng(3)
+    cols = (np.linspace(0.0, 500.0, 257), rng.random(257))
+    data = cols if as_tuple else np.column_stack(cols)
+    t = 12.345678901234
+    raw = serialize_message(table_to_rclpy(t, data, columns))
+    assert raw == serialize_message(_table_as_the_node_built_it(t, data, columns))
+    for msg in (deserialize_message(raw, Float64MultiArray),
+                TS.deserialize_cdr(raw, "std_msgs/msg/Float64MultiArray"),
+                table_to_rosbags(t, data, columns, TS)):
+        tab = msg_to_table(msg)
+        assert tab.t == t and tab.columns == columns
+        np.testing.assert_array_equal(tab.rows, np.column_stack(cols))
+    raw2 = TS.serialize_cdr(table_to_rosbags(t, data, columns, TS),
+                            "std_msgs/msg/Float64MultiArray")
+    assert len(raw2) == len(raw)
+    with pytest.raises(ContractError, match="t=<seconds>"):
+        msg_to_table(block_to_rosbags(_block(), TS))
 
 
 def test_every_topic_type_exists_in_the_jazzy_typestore_and_has_a_qos():

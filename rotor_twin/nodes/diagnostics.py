@@ -21,18 +21,18 @@ from __future__ import annotations
 import time
 from typing import Any
 
-import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from rotor_twin.config import load_scenario
-from rotor_twin.nodes.common import import_msg
+from rotor_twin.nodes.common import import_msg, run
 from rotor_twin.pipeline import DiagnosticsPipeline, Update, settings_from_info, warm_up
 from rotor_twin.streams import stamp
 from rotor_twin_msgs_py import topics as T
 from rotor_twin_msgs_py.blocks import ContractError, SignalBlock, decode_scenario, msg_to_block
 from rotor_twin_msgs_py.diagnostics import to_rclpy
 from rotor_twin_msgs_py.qos import profile
+from rotor_twin_msgs_py.tables import POINCARE_COLUMNS, SPECTRUM_COLUMNS, table_to_rclpy
 
 NODE_NAME = "rotor_twin_diagnostics"
 
@@ -139,30 +139,18 @@ class DiagnosticsNode(Node):
         self.blocks += 1
         for upd in self.pipeline.feed(block):
             if self.pipeline.updates == 1:
-                self.get_logger().info(f"first update at t = {upd.t:g} s on {self.pipeline.channels}")
+                self.get_logger().info(f"first update at t = {upd.t:g} s on "
+                                       f"{self.pipeline.channels}")
             self._publish(upd)
 
     def _publish(self, upd: Update) -> None:
-        from std_msgs.msg import Float64MultiArray, MultiArrayDimension
-
         self.pub_diag.publish(to_rclpy(upd.statuses, self.hardware_id, stamp(upd.t)))
-        for data, pub, label in ((upd.spectrum, self.pub_spec, "f[Hz],A"),
-                                 (upd.poincare, self.pub_poin, "x,y")):
-            if data is None:
-                continue
-            arr = np.column_stack(data) if isinstance(data, tuple) else np.asarray(data)
-            m = Float64MultiArray()
-            m.layout.dim = [MultiArrayDimension(label=f"t={upd.t!r}", size=arr.shape[0],
-                                                stride=arr.size),
-                            MultiArrayDimension(label=label, size=arr.shape[1], stride=arr.shape[1])]
-            import array
-
-            m.data = array.array("d", np.ascontiguousarray(arr, dtype=float).tobytes())
-            pub.publish(m)
+        if upd.spectrum is not None:
+            self.pub_spec.publish(table_to_rclpy(upd.t, upd.spectrum, SPECTRUM_COLUMNS))
+        if upd.poincare is not None:
+            self.pub_poin.publish(table_to_rclpy(upd.t, upd.poincare, POINCARE_COLUMNS))
 
 
 def main(args: list[str] | None = None) -> int:
     """Entry point of ``rotor-twin node diagnostics``."""
-    from rotor_twin.nodes.common import run
-
     return run(DiagnosticsNode, args)
