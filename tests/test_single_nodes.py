@@ -40,3 +40,38 @@ def test_simulator_with_a_bad_scenario_parameter_fails_in_one_line(tmp_path):
     assert p.returncode == 2
     assert "model.params.m_dk: must be a number" in p.stderr
     assert "Traceback" not in p.stderr
+
+
+def _run_node_main(code: str) -> subprocess.CompletedProcess:
+    """Run ``code`` (calling a node's own entry point, not the CLI's error handler)."""
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=60, cwd=ROOT)
+
+
+@pytest.mark.parametrize("kind", ["simulator", "diagnostics"])
+def test_a_node_given_a_bad_scenario_exits_with_the_configuration_code(tmp_path, kind):
+    from rotor_twin.nodes.common import EXIT_CONFIG
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("scenario: {name: x}\nmodel: {name: gear_coupling_rotor, params: {m_dk: abc}}\n")
+    p = _run_node_main(f"import sys; from rotor_twin.nodes.{kind} import main; "
+                       f"sys.exit(main(['rotor-twin', '--ros-args', '-p', 'scenario:={bad}']))")
+    assert p.returncode == EXIT_CONFIG == 2, p.stderr
+    assert "model.params.m_dk: must be a number" in p.stderr
+    assert "Traceback" not in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1
+
+
+def test_a_node_whose_model_diverges_exits_with_the_cli_code_for_a_model_error():
+    from rotor_twin.nodes.common import EXIT_DIVERGED
+
+    p = _run_node_main(
+        "import sys\n"
+        "from rotor_twin.integrate.errors import DivergenceError\n"
+        "from rotor_twin.nodes.common import run\n"
+        "def make():\n"
+        "    raise DivergenceError('gear_pair', 1.5, 'x beyond 1e3 m')\n"
+        "sys.exit(run(make, ['rotor-twin']))\n")
+    assert p.returncode == EXIT_DIVERGED == 3, p.stderr
+    assert "gear_pair: integration diverged at t = 1.5 s" in p.stderr
+    assert "Traceback" not in p.stderr

@@ -6,7 +6,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from rotor_twin import rosenv
-from rotor_twin.errors import RotorTwinError
+from rotor_twin.errors import ModelError, RotorTwinError
 
 EXIT_OK = 0
 EXIT_CONFIG = 2
@@ -17,10 +17,13 @@ EXIT_FAILED = 1
 def run(make_node: Callable[[], Any], args: Sequence[str] | None = None) -> int:
     """Init rclpy (SIGINT/SIGTERM -> clean shutdown), spin ``make_node()`` until it finishes.
 
-    A node signals completion by setting ``node.exit_code`` (an int); errors of the
-    :class:`RotorTwinError` family print one line on stderr and exit with ``EXIT_CONFIG``.
+    A node signals completion by setting ``node.exit_code`` (an int). Errors end as one line on
+    stderr, with the exit codes of the ``rotor-twin`` command: the :class:`RotorTwinError`
+    family (a wrong scenario or parameter, a bad bag) ``EXIT_CONFIG`` (2), a
+    :class:`ModelError` (a diverging model) ``EXIT_DIVERGED`` (3).
     """
     rosenv.apply()
+    # rclpy is loaded only once the DDS isolation is in the environment (not at module level)
     import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
@@ -39,13 +42,16 @@ def run(make_node: Callable[[], Any], args: Sequence[str] | None = None) -> int:
             finish()
     except (KeyboardInterrupt, ExternalShutdownException):
         code = EXIT_OK
+    except RotorTwinError as e:  # a wrong scenario or parameter, a bad bag: one line
+        print(f"rotor-twin: error: {e}", file=sys.stderr)
+        code = EXIT_CONFIG
+    except ModelError as e:  # a diverging model: one line, as the CLI reports it
+        print(f"rotor-twin: error: {e}", file=sys.stderr)
+        code = EXIT_DIVERGED
     except Exception:
         if rclpy.ok():
             raise
         code = EXIT_OK  # a callback that raced the shutdown (e.g. publishing on a dead context)
-    except RotorTwinError as e:
-        print(f"rotor-twin: {e}", file=sys.stderr)
-        code = EXIT_CONFIG
     finally:
         if node is not None:
             close = getattr(node, "close", None)
