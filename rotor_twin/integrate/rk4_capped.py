@@ -1,6 +1,6 @@
 """Compiled RK4 block integrator whose step is capped, step by step, by a model's stability bound.
 
-Same function-argument style as :mod:`rotor_twin.integrate.rk4` (``rhs(t, y, s, p, dydt)``,
+Array-form first-class functions (``rhs(t, y, s, p, dydt)``,
 ``out(t, y, s, p, row)``), plus a model-supplied ``hcap(t, y, s, p, dydt) -> float``: the
 largest RK4 step that is stable at state ``y`` (``dydt`` is f(t, y), already computed, so the
 cap costs no extra right-hand-side call). Use it for models whose stiffness comes and goes with
@@ -13,12 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-
-@njit(cache=True)
-def _speed(t: float, t0: float, T: float, s0: float, s1: float) -> float:  # pragma: no cover
-    if T <= 0.0:
-        return s1
-    return s0 + (s1 - s0) * (t - t0) / T
+from rotor_twin.integrate.ramp import ramp_speed
 
 
 @njit(cache=False)  # takes functions: not cacheable across processes
@@ -49,7 +44,7 @@ def rk4_block_capped(rhs, out, hcap, y, t0, dt, n_samples, h_max, p, s0, s1, Y,
             rem = te - t
             if rem <= 1e-12 * dt:
                 break
-            sa = _speed(t, t0, T, s0, s1)
+            sa = ramp_speed(t, t0, T, s0, s1)
             rhs(t, y, sa, p, k1)
             h = hcap(t, y, sa, p, k1)
             if h > h_max:
@@ -58,8 +53,8 @@ def rk4_block_capped(rhs, out, hcap, y, t0, dt, n_samples, h_max, p, s0, s1, Y,
                 return i, steps
             if h >= rem * (1.0 - 1e-9):
                 h = rem
-            sm = _speed(t + 0.5 * h, t0, T, s0, s1)
-            se = _speed(t + h, t0, T, s0, s1)
+            sm = ramp_speed(t + 0.5 * h, t0, T, s0, s1)
+            se = ramp_speed(t + h, t0, T, s0, s1)
             for q in range(m):
                 tmp[q] = y[q] + 0.5 * h * k1[q]
             rhs(t + 0.5 * h, tmp, sm, p, k2)
@@ -76,5 +71,5 @@ def rk4_block_capped(rhs, out, hcap, y, t0, dt, n_samples, h_max, p, s0, s1, Y,
         for q in range(m):
             if not np.isfinite(y[q]) or abs(y[q]) > bound:
                 return i, steps
-        out(te, y, _speed(te, t0, T, s0, s1), p, Y[i])
+        out(te, y, ramp_speed(te, t0, T, s0, s1), p, Y[i])
     return n_samples, steps

@@ -1,7 +1,7 @@
 """Shooting / Newton for periodic orbits, monodromy matrices and Floquet multipliers.
 
 Generic over models that supply numba-compiled ``rhs(t, y, s, p, dydt)`` and
-``jac(t, y, s, p, J)`` (the same first-class functions as :mod:`rotor_twin.integrate.rk4`).
+``jac(t, y, s, p, J)`` (array-form first-class functions: write dy/dt, resp. ∂f/∂y).
 The flow and its variational equation Φ' = J(t, y(t)) Φ, Φ(0) = I, are integrated together by
 fixed-step RK4 in one compiled call; integrating the variational equation with the same RK4
 stages is *exactly* the derivative of the discrete RK4 map, so Newton converges quadratically on
