@@ -7,10 +7,17 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from collections.abc import Sequence
 
 from rotor_twin import rosenv
-from rotor_twin.errors import ModelError, RotorTwinError
+from rotor_twin.errors import ConfigError, ModelError, RotorTwinError
+from rotor_twin.report.commands import add_report_parser, add_sweep_parser
+
+# Each command imports what it needs when it runs (the imports inside the functions below are
+# deliberate, for start-up time): `rotor-twin --help` loads neither the models (numba), nor the
+# bag library, nor rclpy; `record` and `play` load no model, `analyze` and `simulate` no node,
+# and matplotlib is loaded only for a report.
 
 NODES = ("simulator", "diagnostics", "recorder", "player")
 
@@ -21,12 +28,14 @@ def _parser() -> argparse.ArgumentParser:
                    help="opt in to DDS discovery beyond this machine (default: localhost only)")
     sub = p.add_subparsers(dest="command", required=True)
 
-    up = sub.add_parser("up", help="start simulator, diagnostics (and recorder) as separate processes")
+    up = sub.add_parser("up", help="start simulator, diagnostics (and recorder) as separate "
+                        "processes")
     up.add_argument("config", help="scenario YAML file")
     up.add_argument("--duration", type=float, help="simulated seconds (default: the scenario's)")
     up.add_argument("--record", metavar="DIR", help="record every twin topic into this bag")
     up.add_argument("--pacing", choices=("realtime", "fast"), help="override the scenario's pacing")
-    up.add_argument("--speedup", type=float, help="simulated seconds per wall second (realtime pacing)")
+    up.add_argument("--speedup", type=float,
+                    help="simulated seconds per wall second (realtime pacing)")
     up.add_argument("--restart", choices=("never", "on-failure"), default="never",
                     help="what to do when a diagnostics/recorder node dies")
     up.add_argument("--run-dir", help="folder for logs and the generated parameter file")
@@ -39,10 +48,13 @@ def _parser() -> argparse.ArgumentParser:
     chk.add_argument("config")
 
     rec = sub.add_parser("record", help="record topics into a rosbag2 (MCAP) bag until Ctrl-C")
-    rec.add_argument("-o", "--output", default=None, help="bag directory (default runs/bag-<time>)")
+    rec.add_argument("-o", "--output", default=None,
+                     help="bag directory (default runs/bag-<time>)")
     rec.add_argument("--topics", nargs="+", default=[], help="topics (default: every twin topic)")
-    rec.add_argument("--use-sim-time", action="store_true", help="stamp messages with /clock time")
-    rec.add_argument("--flush-period", type=float, default=0.5, help="s between flushes (loss bound)")
+    rec.add_argument("--use-sim-time", action="store_true",
+                     help="stamp messages with /clock time")
+    rec.add_argument("--flush-period", type=float, default=0.5,
+                     help="s between flushes (loss bound)")
 
     play = sub.add_parser("play", help="republish a bag with its recorded timing, and /clock")
     play.add_argument("bag")
@@ -66,7 +78,6 @@ def _parser() -> argparse.ArgumentParser:
     simc.add_argument("-o", "--output", required=True, help="bag directory to create")
     simc.add_argument("--diagnostics", action="store_true",
                       help="also run the diagnostics and record /diagnostics (slower)")
-    from rotor_twin.report.commands import add_report_parser, add_sweep_parser
     add_report_parser(sub), add_sweep_parser(sub)
     return p
 
@@ -83,8 +94,6 @@ def _ros_node(kind: str, params: dict) -> int:
 
 
 def _record(a: argparse.Namespace) -> int:
-    import time
-
     out = a.output or f"runs/bag-{time.strftime('%Y%m%d-%H%M%S')}"
     params: dict = {"output": out, "flush_period": a.flush_period, "use_sim_time": a.use_sim_time}
     if a.topics:
@@ -130,14 +139,13 @@ def _simulate(a: argparse.Namespace) -> int:
     from rotor_twin.offline import simulate_to_bag
 
     if a.duration is not None and not a.duration > 0:
-        from rotor_twin.errors import ConfigError
-
         raise ConfigError(f"--duration: must be > 0 (got {a.duration:g}) [s]")
     sc = load_scenario(a.config)
     res = simulate_to_bag(sc, a.output, a.duration, with_diagnostics=a.diagnostics,
                           progress=True)
     print(f"rotor-twin: {res.simulated_s:g} s simulated ({res.samples} samples, {res.messages} "
-          f"messages) in {res.wall_s:.2f} s = {res.simulated_s / res.wall_s:.1f}x real time -> {res.path}")
+          f"messages) in {res.wall_s:.2f} s = {res.simulated_s / res.wall_s:.1f}x real time "
+          f"-> {res.path}")
     return 0
 
 
@@ -188,7 +196,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _analyze(args)
         if args.command == "simulate":
             return _simulate(args)
-        if args.command in ("report", "sweep"):  # arguments and logic: rotor_twin/report/commands.py
+        if args.command in ("report", "sweep"):  # arguments, logic: rotor_twin/report/commands.py
             return args.run(args)
     except RotorTwinError as e:
         print(f"rotor-twin: error: {e}", file=sys.stderr)

@@ -23,8 +23,12 @@ from typing import Any
 import yaml
 
 from rotor_twin import rosenv
+from rotor_twin.bag.reader import bag_summary
 from rotor_twin.config import Scenario, load_scenario
 from rotor_twin.errors import ConfigError
+from rotor_twin_msgs_py import topics as T
+from rotor_twin_msgs_py.diagnostics import from_msg
+from rotor_twin_msgs_py.qos import profile
 
 STOP_TIMEOUT = 10.0
 STARTUP_TIMEOUT = 60.0
@@ -58,6 +62,11 @@ class Child:
         fh.close()
         self.exit_code = None
         self.done = False
+
+    @property
+    def pid(self) -> int | None:
+        """The process id (None before the first start)."""
+        return None if self.proc is None else self.proc.pid
 
     def poll(self) -> int | None:
         if self.proc is None:
@@ -133,7 +142,8 @@ class Launcher:
         sc = load_scenario(self.scenario_path)
         if self.record:
             if Path(self.record).exists():
-                raise ConfigError(f"--record: {self.record} exists already (a bag is never overwritten)")
+                raise ConfigError(f"--record: {self.record} exists already (a bag is never "
+                                  "overwritten)")
             if not Path(self.record).absolute().parent.exists():
                 raise ConfigError(f"--record: parent folder of {self.record} does not exist")
         return sc
@@ -141,7 +151,8 @@ class Launcher:
     def _params_file(self, sc: Scenario) -> Path:
         assert self.run_dir is not None
         scen = str(Path(self.scenario_path).resolve())
-        sim: dict[str, Any] = {"scenario": scen, "wait_for_subscribers": 1 + (1 if self.record else 0)}
+        sim: dict[str, Any] = {"scenario": scen,
+                               "wait_for_subscribers": 1 + (1 if self.record else 0)}
         if self.duration:
             sim["duration"] = float(self.duration)
         if self.pacing:
@@ -155,8 +166,6 @@ class Launcher:
         if self.record:
             # the recorder must have matched every publisher before the simulator starts:
             # the simulator's topics, the diagnostics node's, and /diagnostics from both
-            from rotor_twin_msgs_py import topics as T
-
             expect = [f"{t.name}=1" for t in T.RECORDED if t is not T.DIAGNOSTICS] + \
                 [f"{T.DIAGNOSTICS.name}=2"]
             params["rotor_twin_recorder"] = {"ros__parameters": {
@@ -190,7 +199,8 @@ class Launcher:
         self.say(f"scenario {sc.scenario.name} ({sc.model.name}), {dur:g} s simulated")
         self.say(f"ROS_DOMAIN_ID={settings['ROS_DOMAIN_ID']} "
                  f"ROS_AUTOMATIC_DISCOVERY_RANGE={settings['ROS_AUTOMATIC_DISCOVERY_RANGE']}"
-                 + (" (multi-host opt-in)" if settings["ROS_AUTOMATIC_DISCOVERY_RANGE"] != "LOCALHOST" else ""))
+                 + (" (multi-host opt-in)"
+                    if settings["ROS_AUTOMATIC_DISCOVERY_RANGE"] != "LOCALHOST" else ""))
         params = self._params_file(sc)
         kinds = ["diagnostics"] + (["recorder"] if self.record else []) + ["simulator"]
         self.children = [self._child(k, params) for k in kinds]
@@ -198,6 +208,8 @@ class Launcher:
         node = None
         code = 1
         try:
+            # rclpy only now: the launcher's own participant is isolated like its children
+            # (rosenv.apply above), and `rotor-twin up` with a bad scenario never loads ROS
             import rclpy
             from rclpy.signals import SignalHandlerOptions
 
@@ -205,7 +217,7 @@ class Launcher:
             node = self._monitor_node()
             for ch in self.children:
                 ch.start(env)
-                self.say(f"started {ch.kind} (pid {ch.proc.pid}), log {ch.log}")
+                self.say(f"started {ch.kind} (pid {ch.pid}), log {ch.log}")
             code = self._supervise(node, sc, dur)
         finally:
             self._stop_all()
@@ -227,12 +239,9 @@ class Launcher:
         self.stop_signal = signum
 
     def _monitor_node(self) -> Any:
+        # ROS imports inside, as in run(): loaded only once the launcher's DDS is isolated
         from diagnostic_msgs.msg import DiagnosticArray
         from rclpy.node import Node
-
-        from rotor_twin_msgs_py import topics as T
-        from rotor_twin_msgs_py.diagnostics import from_msg
-        from rotor_twin_msgs_py.qos import profile
 
         node = Node("rotor_twin_launcher")
 
@@ -247,8 +256,6 @@ class Launcher:
     def _supervise(self, node: Any, sc: Scenario, dur: float) -> int:
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
-
-        from rotor_twin_msgs_py import topics as T
 
         ex = SingleThreadedExecutor()
         ex.add_node(node)
@@ -279,12 +286,15 @@ class Launcher:
                     while time.monotonic() < end:
                         ex.spin_once(timeout_sec=0.1)
                     return 0
-                self.say(f"{ch.kind} (pid {ch.proc.pid}) exited with code {rc}; last lines:\n{ch.tail()}")
-                if self.restart == "on-failure" and ch.restarts < self.max_restarts and ch.kind != "simulator":
+                self.say(f"{ch.kind} (pid {ch.pid}) exited with code {rc}; last lines:\n"
+                         f"{ch.tail()}")
+                if self.restart == "on-failure" and ch.restarts < self.max_restarts \
+                        and ch.kind != "simulator":
                     ch.restarts += 1
                     env = dict(os.environ)
                     ch.start(env)
-                    self.say(f"restarted {ch.kind} (attempt {ch.restarts}/{self.max_restarts}, pid {ch.proc.pid})")
+                    self.say(f"restarted {ch.kind} (attempt {ch.restarts}/{self.max_restarts}, "
+                             f"pid {ch.pid})")
                     continue
                 return 1 if rc == 0 else (rc if 0 < rc < 128 else 1)
             if time.monotonic() > deadline:
@@ -294,20 +304,20 @@ class Launcher:
                 return 1
 
     def _stop_all(self) -> None:
-        live = [c for c in self.children if c.proc is not None and c.proc.poll() is None]
-        for c in live:
+        live = [(c, c.proc) for c in self.children if c.proc is not None and c.proc.poll() is None]
+        for _, proc in live:
             try:
-                os.killpg(c.proc.pid, signal.SIGINT)
+                os.killpg(proc.pid, signal.SIGINT)
             except ProcessLookupError:
                 pass
         end = time.monotonic() + STOP_TIMEOUT
-        for c in live:
+        for c, proc in live:
             try:
-                c.exit_code = c.proc.wait(timeout=max(0.1, end - time.monotonic()))
+                c.exit_code = proc.wait(timeout=max(0.1, end - time.monotonic()))
             except subprocess.TimeoutExpired:
                 self.say(f"{c.kind} did not stop in {STOP_TIMEOUT:g} s: killing it")
-                os.killpg(c.proc.pid, signal.SIGKILL)
-                c.exit_code = c.proc.wait()
+                os.killpg(proc.pid, signal.SIGKILL)
+                c.exit_code = proc.wait()
         for c in self.children:
             if c.proc is not None and c.exit_code is None:
                 c.exit_code = c.proc.poll()
@@ -315,17 +325,17 @@ class Launcher:
     # ---------------------------------------------------------------- summary
     def _print_summary(self, sc: Scenario, code: int) -> None:
         s = self.summary
-        lines = ["", "=== rotor-twin summary ===",
-                 f"scenario : {sc.scenario.name}" + (f" — {_first_sentence(sc.scenario.description)}"
-                                                     if sc.scenario.description else ""),
+        about = (f" — {_first_sentence(sc.scenario.description)}"
+                 if sc.scenario.description else "")
+        lines = ["", "=== rotor-twin summary ===", f"scenario : {sc.scenario.name}{about}",
                  f"model    : {sc.model.name}"]
         for c in self.children:
             lines.append(f"node     : {c.kind:<12} exit {c.exit_code}"
                          + (f", restarted {c.restarts}x" if c.restarts else ""))
         model = s.last.get("model", {})
         if "samples" in model:
-            lines.append(f"simulated: {model.get('simulated_s'):g} s, {model.get('samples')} samples "
-                         f"in {model.get('wall_s', 0):.1f} s wall")
+            lines.append(f"simulated: {model.get('simulated_s'):g} s, "
+                         f"{model.get('samples')} samples in {model.get('wall_s', 0):.1f} s wall")
         lines.append(f"diagnostics: {s.diag_messages} /diagnostics messages received")
         for name in ("spectrum", "regime", "lyapunov", "combination"):
             if name in s.last:
@@ -337,7 +347,8 @@ class Launcher:
             lines.append(f"λ_max    : from the signal {a:.3g} ± {u:.2g} 1/s, from the model "
                          f"(Benettin) {b:.3g} 1/s: {'agree' if agree else 'DISAGREE'}")
         if s.regimes:
-            lines.append("regimes  : " + " -> ".join(f"{lab} (t={t:.1f} s)" for t, lab in s.regimes))
+            lines.append("regimes  : "
+                         + " -> ".join(f"{lab} (t={t:.1f} s)" for t, lab in s.regimes))
         if s.flags:
             for name, f in s.flags.items():
                 lines.append(f"flagged  : {name}: {f['message']} ({f['count']}x, "
@@ -352,8 +363,7 @@ class Launcher:
 
     def _bag_info(self) -> str:
         try:
-            from rotor_twin.bag.reader import bag_summary
-
+            assert self.record is not None  # (called only when recording)
             info = bag_summary(self.record)
             return f" ({info})"
         except Exception as e:  # the summary must not hide the run's result

@@ -14,6 +14,7 @@ import numpy as np
 from numba import njit
 
 from rotor_twin.config import Scenario
+from rotor_twin.errors import ConfigError
 from rotor_twin.models.base import DivergenceError, DrivetrainModel
 
 
@@ -38,9 +39,9 @@ def keyphasor_events(t_prev: float, a_prev: float, t: np.ndarray, a: np.ndarray)
     rev = np.floor(aa / (2 * np.pi))
     drev = np.diff(rev)
     if np.all((drev == 0.0) | (drev == 1.0)):  # forward, at most one pulse per sample: vectorised
-        i = np.nonzero(drev)[0]
-        frac = (2 * np.pi * rev[i + 1] - aa[i]) / (aa[i + 1] - aa[i])
-        return tt[i] + frac * (tt[i + 1] - tt[i])
+        at = np.nonzero(drev)[0]
+        frac = (2 * np.pi * rev[at + 1] - aa[at]) / (aa[at + 1] - aa[at])
+        return tt[at] + frac * (tt[at + 1] - tt[at])
     idx = np.nonzero(drev != 0)[0]
     out = []
     for i in idx:  # reverse rotation or several pulses within one sample: rare
@@ -132,8 +133,6 @@ class Simulation:
             self.state = np.asarray(sim.initial_state, dtype=float)
             n0 = self.model.initial_state().shape[0]
             if self.state.shape != (n0,):
-                from rotor_twin.errors import ConfigError
-
                 raise ConfigError(f"simulation.initial_state: needs {n0} values "
                                   f"(got {self.state.shape[0]})")
         else:
@@ -218,4 +217,5 @@ class Simulation:
 
     def model_lyapunov(self, duration: float) -> float:
         """Benettin exponent [1/s] from a copy of the current state (the twin's ground truth)."""
-        return float(self.model.lyapunov(self.state.copy(), self.t, duration, self.speed_at(self.t)))
+        return float(self.model.lyapunov(self.state.copy(), self.t, duration,
+                                         self.speed_at(self.t)))

@@ -11,18 +11,19 @@ import dataclasses
 from typing import Any
 
 import numpy as np
+from builtin_interfaces.msg import Time
+from std_msgs.msg import String
 
+from rotor_twin import __version__
 from rotor_twin.config import Scenario, param_table
 from rotor_twin.simulation import SimBlock, Simulation
-from rotor_twin_msgs_py import topics as T
 from rotor_twin_msgs_py import cdr
+from rotor_twin_msgs_py import topics as T
 from rotor_twin_msgs_py.blocks import SignalBlock, block_to_cdr, encode_scenario
 
 
 def stamp(t: float) -> Any:
     """``builtin_interfaces/Time`` for simulation time ``t`` [s] (clipped at 0)."""
-    from builtin_interfaces.msg import Time
-
     n = cdr.ns(t)
     return Time(sec=n // 1_000_000_000, nanosec=n % 1_000_000_000)
 
@@ -37,13 +38,11 @@ def joint_map(model: Any) -> list[tuple[str, int, int, int]]:
         if slot is None:
             continue
         joints.setdefault(c.dof, [-1, -1, -1])[slot] = i
-    return [(k, *v) for k, v in joints.items()]
+    return [(k, v[0], v[1], v[2]) for k, v in joints.items()]
 
 
 def scenario_info(scenario: Scenario, sim: Simulation) -> dict[str, Any]:
     """The JSON description carried by the latched scenario topic (and bag reports)."""
-    from rotor_twin import __version__
-
     model = sim.model
     info = model.describe()
     sp = scenario.speed
@@ -52,7 +51,8 @@ def scenario_info(scenario: Scenario, sim: Simulation) -> dict[str, Any]:
         "description": scenario.scenario.description,
         "source": scenario.source,
         "software": f"rotor-twin {__version__}",
-        "params": {r["name"]: getattr(model.params, r["name"]) for r in param_table(type(model.params))},
+        "params": {r["name"]: getattr(model.params, r["name"])
+                   for r in param_table(type(model.params))},
         "sample_rate": sim.fs,
         "base_frequencies_hz": model.base_frequencies(sim.speed_at(0.0)),
         "speed_profile": {"profile": sp.profile, "value": sp.value, "start": sp.start,
@@ -79,8 +79,6 @@ class StreamEncoder:
 
     def scenario_msg(self) -> Any:
         """The latched scenario description."""
-        from std_msgs.msg import String
-
         return String(data=encode_scenario(scenario_info(self.scenario, self.sim)))
 
     def block_msgs(self, blk: SimBlock) -> list[tuple[str, float, bytes]]:
@@ -108,11 +106,11 @@ class StreamEncoder:
         if self.decimate and self.joints:
             first = (-self.samples) % self.decimate
             rows = blk.y[first::self.decimate]
-            times = blk.t[first::self.decimate]
+            stamps = blk.t[first::self.decimate]
             cols = np.array([[j[1], j[2], j[3]] for j in self.joints])  # (joints, 3), -1: none
             vals = np.where(cols[None] >= 0, rows[:, np.maximum(cols, 0)], 0.0)  # (rows, joints, 3)
-            raws = cdr.joint_states(times, T.FRAME_ID, self.joint_names,
+            raws = cdr.joint_states(stamps, T.FRAME_ID, self.joint_names,
                                     vals[:, :, 0], vals[:, :, 1], vals[:, :, 2])
-            out += [(T.JOINT_STATES.name, float(ti), raw) for ti, raw in zip(times, raws)]
+            out += [(T.JOINT_STATES.name, float(ti), raw) for ti, raw in zip(stamps, raws)]
         self.samples += len(blk.t)
         return out

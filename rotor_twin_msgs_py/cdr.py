@@ -67,7 +67,7 @@ def clock(t: float) -> bytes:
     return bytes(w.b)
 
 
-def _rows_from_template(tmpl: bytes, dtype: np.dtype, times: Sequence[float],
+def _rows_from_template(tmpl: bytes, dtype: np.dtype, times: Sequence[float] | np.ndarray,
                         stamps: Sequence[tuple[str, str]],
                         values: Sequence[tuple[str, np.ndarray]] = ()) -> list[bytes]:
     """One message per time: copies of ``tmpl`` with the varying fields filled in one pass.
@@ -164,7 +164,7 @@ def _joint_state_layout(frame_id: str, names: tuple[str, ...]) -> tuple[bytes, n
     return bytes(w.b), dtype
 
 
-def joint_states(times: Sequence[float], frame_id: str, names: Sequence[str],
+def joint_states(times: Sequence[float] | np.ndarray, frame_id: str, names: Sequence[str],
                  position: np.ndarray, velocity: np.ndarray, effort: np.ndarray) -> list[bytes]:
     """:func:`joint_state` for each row (time ``times[i]``, values ``position[i]``, ...), in one
     vectorised pass over a cached template (the same bytes as :func:`joint_state`)."""

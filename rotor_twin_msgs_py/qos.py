@@ -28,8 +28,14 @@ class QosSpec:
 
     def to_rosbags(self) -> Any:
         """The equivalent ``rosbags.interfaces.Qos`` (recorded in ``metadata.yaml``)."""
-        from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
-                                        QosReliability, QosTime)
+        from rosbags.interfaces import (
+            Qos,
+            QosDurability,
+            QosHistory,
+            QosLiveliness,
+            QosReliability,
+            QosTime,
+        )
 
         zero = QosTime(0, 0)
         return Qos(

@@ -16,8 +16,14 @@ import time
 from typing import Any
 
 from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
 
-from rotor_twin.nodes.common import EXIT_FAILED, EXIT_OK, import_msg
+from rotor_twin.bag.errors import BagError
+from rotor_twin.bag.playback import PlaybackOptions, play, schedule
+from rotor_twin.bag.reader import open_bag
+from rotor_twin.nodes.common import EXIT_FAILED, EXIT_OK, import_msg, run
+from rotor_twin_msgs_py import cdr
 from rotor_twin_msgs_py import topics as T
 from rotor_twin_msgs_py.qos import QosSpec, profile
 
@@ -29,11 +35,6 @@ class PlayerNode(Node):
 
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
-        from rclpy.parameter import Parameter
-
-        from rotor_twin.bag.playback import PlaybackOptions
-        from rotor_twin.bag.reader import open_bag
-
         self.declare_parameter("bag", "")
         self.declare_parameter("rate", 1.0)
         self.declare_parameter("loop", False)
@@ -57,15 +58,12 @@ class PlayerNode(Node):
         self.pubs: dict[str, Any] = {}
         for name in self.options.topics or ():
             if name not in self.bag.topics:
-                from rotor_twin.bag.errors import BagError
-
-                raise BagError(f"{p('bag')}: no topic {name} (has: {', '.join(sorted(self.bag.topics))})")
+                have = ", ".join(sorted(self.bag.topics))
+                raise BagError(f"{p('bag')}: no topic {name} (has: {have})")
             known = T.BY_NAME.get(name)
             qos = profile(known.qos) if known else QosSpec("reliable", "volatile", 100)
             self.pubs[name] = self.create_publisher(import_msg(self.bag.topics[name].msgtype), name,
                                                     qos.to_rclpy())
-        from rosgraph_msgs.msg import Clock
-
         self.clock_pub = self.create_publisher(Clock, T.CLOCK.name, profile(T.CLOCK.qos).to_rclpy())
         self.wait_n = int(p("wait_for_subscribers"))
         self.wait_timeout = float(p("wait_timeout"))
@@ -82,9 +80,6 @@ class PlayerNode(Node):
         return pub.get_subscription_count() if pub is not None else 0
 
     def _run(self) -> None:
-        from rotor_twin.bag.playback import play, schedule
-        from rotor_twin_msgs_py import cdr
-
         try:
             t0 = time.monotonic()
             while self.wait_n > 0 and not self._stop.is_set() and \
@@ -117,6 +112,4 @@ class PlayerNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Entry point of ``rotor-twin node player``."""
-    from rotor_twin.nodes.common import run
-
     return run(PlayerNode, args)

@@ -9,11 +9,16 @@ twin topic), ``flush_period`` (s).
 """
 from __future__ import annotations
 
+import functools
 from typing import Any
 
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.parameter import Parameter
+from std_msgs.msg import String
 
-from rotor_twin.nodes.common import import_msg
+from rotor_twin.bag.writer import BagWriter
+from rotor_twin.nodes.common import import_msg, run
 from rotor_twin_msgs_py import topics as T
 from rotor_twin_msgs_py.qos import QosSpec, profile
 
@@ -25,20 +30,14 @@ class RecorderNode(Node):
 
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
-        from rclpy.parameter import Parameter
-
         self.declare_parameter("output", "bags/run")
         self.declare_parameter("topics", Parameter.Type.STRING_ARRAY)
         self.declare_parameter("flush_period", 0.5)
         self.declare_parameter("expect", Parameter.Type.STRING_ARRAY)
         self.exit_code: int | None = None
-        from rclpy.clock import Clock, ClockType
-
         # start-up timers run on the wall clock: with use_sim_time the ROS clock stands still
         # until /clock arrives, and /clock comes only once we are ready
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
-        from rotor_twin.bag.writer import BagWriter
-
         out = self.get_parameter("output").value
         try:
             wanted = list(self.get_parameter("topics").value or [])
@@ -62,8 +61,7 @@ class RecorderNode(Node):
             self._ready_timer = self.create_timer(0.05, self._check_ready, clock=self._wall)
             self._waiting_for = ""
             self._report_timer = self.create_timer(
-                5.0, clock=self._wall, callback=lambda: self._ready_pub is not None and self.get_logger().info(
-                    f"waiting for {self._waiting_for}"))
+                5.0, clock=self._wall, callback=self._report_waiting)
         self._subscribe_known()
         if self._pending:  # topics outside the contract: find their types on the graph
             self.create_timer(0.5, self._subscribe_known, clock=self._wall)
@@ -81,9 +79,13 @@ class RecorderNode(Node):
                 continue
             self.writer.add_topic(name, msgtype, qos)
             self._subs[name] = self.create_subscription(
-                import_msg(msgtype), name, lambda raw, n=name: self._on_msg(n, raw),
+                import_msg(msgtype), name, functools.partial(self._on_msg, name),
                 qos.to_rclpy(), raw=True)
             self._pending.remove(name)
+
+    def _report_waiting(self) -> None:
+        if self._ready_pub is not None:
+            self.get_logger().info(f"waiting for {self._waiting_for}")
 
     def _check_ready(self) -> None:
         if self._ready_pub is None:
@@ -94,8 +96,6 @@ class RecorderNode(Node):
             if have < n:
                 self._waiting_for = f"{topic}: {have} of {n} publishers"
                 return
-        from std_msgs.msg import String
-
         self._ready_pub.publish(String(data=self.get_name()))
         self.get_logger().info("all expected publishers matched: ready")
         self._ready_timer.cancel()
@@ -113,6 +113,4 @@ class RecorderNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Entry point of ``rotor-twin node recorder``."""
-    from rotor_twin.nodes.common import run
-
     return run(RecorderNode, args)

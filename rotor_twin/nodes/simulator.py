@@ -16,10 +16,11 @@ from typing import Any
 
 import numpy as np
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
 from rotor_twin.config import load_scenario
 from rotor_twin.models.base import DivergenceError
-from rotor_twin.nodes.common import EXIT_DIVERGED, EXIT_FAILED, EXIT_OK
+from rotor_twin.nodes.common import EXIT_DIVERGED, EXIT_FAILED, EXIT_OK, import_msg, run
 from rotor_twin.simulation import SimBlock, Simulation
 from rotor_twin.streams import StreamEncoder, stamp
 from rotor_twin_msgs_py import topics as T
@@ -40,8 +41,6 @@ class SimulatorNode(Node):
         self.declare_parameter("speedup", 0.0)
         self.declare_parameter("wait_for_subscribers", 0)
         self.declare_parameter("wait_timeout", 20.0)
-        from rclpy.parameter import Parameter
-
         self.declare_parameter("wait_for_ready", Parameter.Type.STRING_ARRAY)
         self.exit_code: int | None = None
         p = self.get_parameter
@@ -65,8 +64,6 @@ class SimulatorNode(Node):
         self.next_lyap = sim.lyapunov_period if sim.lyapunov_period > 0 else np.inf
 
         def pub(topic: T.Topic) -> Any:
-            from rotor_twin.nodes.common import import_msg
-
             return self.create_publisher(import_msg(topic.msgtype), topic.name,
                                          profile(topic.qos).to_rclpy())
 
@@ -80,10 +77,8 @@ class SimulatorNode(Node):
             except (NotImplementedError, DivergenceError):
                 pass
         if self.wait_ready:
-            from rotor_twin.nodes.common import import_msg
-
             self.create_subscription(import_msg(T.READY.msgtype), T.READY.name,
-                                     lambda m: self.ready.add(m.data),
+                                     self._on_ready,
                                      profile(T.READY.qos).to_rclpy())
         self.wall0: float | None = None
         self.t_wait0 = time.monotonic()
@@ -103,10 +98,14 @@ class SimulatorNode(Node):
                 and self.wait_ready <= self.ready:
             return True
         if time.monotonic() - self.t_wait0 > self.wait_timeout:
-            self.get_logger().warning(f"only {self.pubs[T.SIGNALS.name].get_subscription_count()} of "
-                                      f"{self.wait_n} subscribers after {self.wait_timeout:g} s; starting")
+            have = self.pubs[T.SIGNALS.name].get_subscription_count()
+            self.get_logger().warning(f"only {have} of {self.wait_n} subscribers after "
+                                      f"{self.wait_timeout:g} s; starting")
             return True
         return False
+
+    def _on_ready(self, msg: Any) -> None:
+        self.ready.add(msg.data)  # a recorder's name (std_msgs/String)
 
     def _tick(self) -> None:
         if self.exit_code is not None:
@@ -167,7 +166,8 @@ class SimulatorNode(Node):
 
     def _diag(self, statuses: list[Status], t: float | None = None) -> None:
         t = self.sim.t if t is None else t
-        self.pubs[T.DIAGNOSTICS.name].publish(to_rclpy(statuses, self.scenario.scenario.name, stamp(max(t, 0.0))))
+        self.pubs[T.DIAGNOSTICS.name].publish(to_rclpy(statuses, self.scenario.scenario.name,
+                                                       stamp(max(t, 0.0))))
 
     def _publish(self, blk: SimBlock) -> None:
         for topic, _, raw in self.encoder.block_msgs(blk):
@@ -201,6 +201,4 @@ class SimulatorNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Entry point of ``rotor-twin node simulator``."""
-    from rotor_twin.nodes.common import run
-
     return run(SimulatorNode, args)
