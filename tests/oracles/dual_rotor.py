@@ -5,7 +5,8 @@ Written element by element, independently of the fused layout of
 recurrence (``hertz_force``, ``hertz_force_jac``, ``hertz_force_dtheta``) and in numpy
 (``hertz_force_numpy``), and the right-hand side, outputs and Jacobian ``dr_rhs``, ``dr_out``,
 ``dr_jac`` on the flat vector ``DualRotor.packed()`` (slots ``H_*`` of
-``rotor_twin.models.dual_rotor.params``) for the shared ``rk4_block`` / ``benettin``.
+``rotor_twin.models.dual_rotor.params``) for the array-form ``rk4_block`` / ``benettin`` of
+``oracles.rk4``.
 
     q'' = Φᵀ f_g + Φᵀ f_u(θ₁, θ₂, s, s') − Tᵀ F(T q, θ_c) − K_r q − (C_r + s G_L + λ s G_H) q'
 
