@@ -91,7 +91,8 @@ def block_to_cdr(block: SignalBlock) -> bytes:
 def fill_block_msg(msg: Any, dim_cls: Any, block: SignalBlock) -> Any:
     """Fill a Float64MultiArray ``msg`` (rclpy or rosbags flavour) from ``block``."""
     data = block_data(block)
-    dims = [dim_cls(label=lab, size=size, stride=stride) for lab, size, stride in block_labels(block)]
+    dims = [dim_cls(label=lab, size=size, stride=stride)
+            for lab, size, stride in block_labels(block)]
     msg.layout.dim = dims
     msg.layout.data_offset = 0
     flat = data.ravel()

@@ -32,7 +32,8 @@ KEYPHASOR = Topic(f"{NAMESPACE}/keyphasor", "sensor_msgs/msg/TimeReference", "ev
 SCENARIO = Topic(f"{NAMESPACE}/scenario", "std_msgs/msg/String", "latched",
                  "JSON: scenario name, model, paper, channels, shafts, parameters (latched)")
 SPECTRUM = Topic(f"{NAMESPACE}/spectrum", "std_msgs/msg/Float64MultiArray", "sensor",
-                 "latest amplitude spectrum of the first analysed channel: columns f [Hz], A [unit]")
+                 "latest amplitude spectrum of the first analysed channel: "
+                 "columns f [Hz], A [unit]")
 POINCARE = Topic(f"{NAMESPACE}/poincare", "std_msgs/msg/Float64MultiArray", "sensor",
                  "latest stroboscopic Poincaré points of the analysed x-y pair: columns x, y [m]")
 DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "diagnostics",
