@@ -1,6 +1,6 @@
-"""Compiled kernels of the MHD-bearing rotor: the block integrator and the Benettin integrator.
+"""Compiled kernels of the MHD-bearing rotor: block, stroboscopic and Benettin integrators.
 
-Both are the shared RK4 building blocks of :mod:`rotor_twin.integrate.rk4` run on the scalar
+All three are the shared RK4 building blocks of :mod:`rotor_twin.integrate.rk4` run on the scalar
 equations of :mod:`.equations` (state and stages in registers). The excitation phase θ_f
 advances at the constant rate Ω*: the block kernels take sin θ_f of the stages (θ_f, θ_f + h/2,
 θ_f + h) from (sin, cos) θ_f by rotations through Ω* h/2 and recompute them exactly at every
@@ -44,10 +44,35 @@ def _store(y, z, rigid):  # pragma: no cover
 
 @njit(inline="always")
 def _finite(z):  # pragma: no cover
-    ok = True
-    for q in range(len(z)):
-        ok = ok and np.isfinite(z[q])
-    return ok
+    """Every entry of the 8-tuple state ``z`` is finite (constant indices: no tuple switch)."""
+    return (np.isfinite(z[0]) and np.isfinite(z[1]) and np.isfinite(z[2]) and np.isfinite(z[3])
+            and np.isfinite(z[4]) and np.isfinite(z[5]) and np.isfinite(z[6])
+            and np.isfinite(z[7]))
+
+
+@njit(inline="always")
+def _write_row(Y, i, r, code):  # pragma: no cover
+    """The model's channels of the 18-value output tuple ``r`` into row ``i`` of ``Y``."""
+    Y[i, 0] = r[0]
+    Y[i, 1] = r[1]
+    Y[i, 2] = r[2]
+    Y[i, 3] = r[3]
+    Y[i, 4] = r[4]
+    Y[i, 5] = r[5]
+    Y[i, 6] = r[6]
+    Y[i, 7] = r[7]
+    Y[i, 8] = r[8]
+    Y[i, 9] = r[9]
+    Y[i, 10] = r[10]
+    Y[i, 11] = r[11]
+    if code != CODE_QUAD:
+        Y[i, 12] = r[12]
+        Y[i, 13] = r[13]
+        Y[i, 14] = r[14]
+        Y[i, 15] = r[15]
+        if code == CODE_RIGID:
+            Y[i, 16] = r[16]
+            Y[i, 17] = r[17]
 
 
 @njit(inline="always")
@@ -86,7 +111,6 @@ def mhd_rk4_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y):  # pragma: no c
     k = constants(p)
     code = k[0]
     rigid = code == CODE_RIGID
-    ncol = 12 if code == CODE_QUAD else (18 if rigid else 16)
     z = state_tuple(y, rigid)
     h = dt / substeps
     T = dt * n_samples
@@ -102,9 +126,7 @@ def mhd_rk4_block(y, t0, dt, n_samples, substeps, p, s0, s1, Y):  # pragma: no c
         S = math.sin(z[7])  # exact at every sample: the output's and the next sample's start
         C = math.cos(z[7])
         te = t0 + (i + 1) * dt
-        row = outputs(z, (ramp_speed(te, t0, T, s0, s1), S), k)
-        for q in range(ncol):
-            Y[i, q] = row[q]
+        _write_row(Y, i, outputs(z, (ramp_speed(te, t0, T, s0, s1), S), k), code)
     _store(y, z, rigid)
     return n_samples
 

@@ -1,11 +1,11 @@
 """Studies of the MHD-bearing rotor (paper 001): linearisation and the multiple-scales solution.
 
-* :func:`linearize`: the Jacobian of the model at its static equilibrium and its eigen-structure
-  (damped natural frequencies, stability).
-* The method of multiple scales for the soft-material quadratic model, Eq. (1):
+:func:`linearize`: the Jacobian of the model at its static equilibrium and its eigen-structure
+(damped natural frequencies, stability).
 
-The deck shifts the soft-material (PD control) equations to the static equilibrium, keeps the
-linear and quadratic terms of the Taylor series, and casts them as Eq. (1)
+The method of multiple scales for the soft-material quadratic model, Eq. (1). The deck shifts
+the soft-material (PD control) equations to the static equilibrium, keeps the linear and
+quadratic terms of the Taylor series, and casts them as Eq. (1)
 
     ẍ + α x − β ẏ = −2 μ1 ẋ + α1 x² + α2 y² + α3 x ẋ + α4 x y + α5 x ẏ + α6 y ẋ + α7 y ẏ
     ÿ + α y + β ẋ = −2 μ2 ẏ + β1 x² + β2 y² + β3 x ẋ + β4 x y + β5 x ẏ + β6 y ẋ + β7 y ẏ
