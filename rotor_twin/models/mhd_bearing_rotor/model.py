@@ -35,7 +35,13 @@ from rotor_twin.models.base import (
     ModelError,
     Shaft,
 )
-from rotor_twin.models.mhd_bearing_rotor.equations import mhd_jac, mhd_rhs
+from rotor_twin.models.mhd_bearing_rotor.equations import (
+    constants,
+    mhd_jac,
+    mhd_rhs,
+    rhs,
+    state_tuple,
+)
 from rotor_twin.models.mhd_bearing_rotor.kernel import (
     mhd_benettin,
     mhd_rk4_block,
@@ -44,12 +50,17 @@ from rotor_twin.models.mhd_bearing_rotor.kernel import (
 from rotor_twin.models.mhd_bearing_rotor.oil_film import FilmEquilibrium
 from rotor_twin.models.mhd_bearing_rotor.params import (
     CODE_QUAD,
+    CODE_RIGID,
     CODE_SOFT,
     P_QF,
     MHDBearingRotorParams,
 )
 
 __all__ = ["MHDBearingRotor", "damped_frequencies"]
+
+_RHS = rhs.py_func  # the equations, run by the interpreter (rhs_numpy)
+_CONSTANTS = constants.py_func
+_STATE = state_tuple.py_func
 
 _COMMON = (
     Channel("x_B", "m", "position", "B_x",
@@ -313,6 +324,25 @@ class MHDBearingRotor(DrivetrainModel):
             raise DivergenceError(self.name, t0 + duration, "tangent integration diverged "
                                   "(contact or non-finite state)")
         return float(lam)
+
+    def rhs_numpy(self, t: float, y: np.ndarray, speed: float) -> np.ndarray:
+        """dy/dt [1/s] of the state vector ``y`` at rotor speed ``speed``, run by the interpreter.
+
+        :func:`.equations.rhs` not compiled (the film force and the Bouc–Wen law it calls are),
+        for reference integrations with ``scipy.integrate.solve_ivp`` over SI time.
+        """
+        k = _CONSTANTS(self._p)
+        rigid = k[0] == CODE_RIGID
+        na = 6 if rigid else 4
+        z = tuple(float(v) for v in _STATE(np.asarray(y, dtype=float), rigid))
+        d = _RHS(z, (float(speed), math.sin(z[7])), k)
+        out = np.empty(self.n_state)
+        out[:4] = d[:4]
+        if rigid:
+            out[4:6] = d[4:6]
+        out[na] = d[6]
+        out[na + 1] = d[7]
+        return out
 
     def dimensionless_groups(self, speed: float | None = None) -> dict[str, float]:
         """The deck's groups C, λ, γ, Q0, Q, Ω at ``speed`` (physical constants held fixed)."""

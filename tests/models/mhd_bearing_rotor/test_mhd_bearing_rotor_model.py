@@ -464,3 +464,18 @@ def test_strobe_period_is_the_excitation_period():
     pts, _ = _strobe(m, 0, 3)  # 100 output samples per period: other steps, RK4 error only
     X = m.stroboscopic(m.initial_state(), m.nominal_speed, 3)
     assert np.max(np.abs(X[:, :2] - pts)) < 1e-5  # states / c at T, 2T, 3T
+
+
+@pytest.mark.parametrize("kw", [dict(material="soft"), dict(material="rigid", n_BW=2.0),
+                                dict(formulation="quadratic", material="soft", **GENERIC)])
+def test_interpreted_rhs_is_the_compiled_equations(kw):
+    m = _model(**kw)
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        y = m.initial_state()
+        y[:2] += rng.uniform(-0.2, 0.2, 2)
+        y[2:4] = rng.uniform(-0.5, 0.5, 2) * m.params.omega
+        y[-1] = rng.uniform(0, 2 * np.pi)
+        d = np.zeros_like(y)
+        mhd_rhs(0.0, y, 0.9 * m.params.omega, m.packed(), d)
+        assert np.allclose(m.rhs_numpy(0.0, y, 0.9 * m.params.omega), d, rtol=1e-14, atol=0)
