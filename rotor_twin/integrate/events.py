@@ -1,143 +1,223 @@
-"""Fixed-step Runge–Kutta–Butcher (RKB5) integrator that locates clearance edges (dead zones).
+"""Fixed-step Runge–Kutta–Butcher (RKB5) integration that locates clearance edges (dead zones).
 
 For piecewise-smooth systems whose pieces are selected by *position-type* switching variables
 with three regions each (below ``lo``, between, above ``hi``): gear backlash, bearing
 clearances, any dead zone. Between the edges the vector field is smooth, so a fixed-step
-Runge–Kutta method keeps its order only if no step straddles an edge. This integrator
+Runge–Kutta method keeps its order only if no step straddles an edge. The building blocks here
 
-1. takes a trial step with every region frozen (each piece is extended beyond its region, so
-   the trial step integrates a smooth field),
-2. checks, on the cubic Hermite interpolant of each switching position (end-point positions
+1. take a trial step with every region frozen (each piece is extended beyond its region, so
+   the trial step integrates a smooth field): :func:`rkb5_step`;
+2. check, on the cubic Hermite interpolant of each switching position (end-point positions
    and velocities, no extra evaluations), whether the position left its region inside the step
-   (including a grazing excursion that returns before the step ends),
-3. if so, refines the earliest exit time with Newton iterations on the frozen-piece step itself
-   (the derivative of the position is its velocity state), steps exactly onto the edge, switches
-   that variable's region by the crossing direction, and integrates the rest of the step.
+   (including a grazing excursion that returns before the step ends): :func:`may_exit` (a
+   cheap bound) and :func:`earliest_exit` (the root search :func:`first_exit`);
+3. if so, refine the earliest exit time with Newton iterations on the frozen-piece step itself
+   (the derivative of the position is its velocity state), step exactly onto the edge, switch
+   that variable's region by the crossing direction, and integrate the rest of the step:
+   :func:`finish_step` (state only) and :func:`tangent_advance` (state and tangent vector).
 
 The step formula is the 6-stage fifth-order Runge–Kutta–Butcher method printed in paper 002
 (eqs. 15-16)::
 
     y+ = y + h (7 k1 + 32 k3 + 12 k4 + 32 k5 + 7 k6) / 90,  nodes c = 0, 1/4, 1/4, 1/2, 3/4, 1.
 
-Function arguments follow ``rotor_twin.integrate.rk4`` (numba first-class functions), with the
-frozen regions added:
+**Tuples, not arrays.** The state, the tangent vector and the regions are numba tuples (the
+state of a 7-DOF model lives in registers, with no store/load round trip per stage), so a
+model's block kernel built from these blocks runs as fast as one written out by hand. The
+model supplies its physics as first-class functions (``@njit(inline="always")``), called with
+the model's kernel as a module global. Every block that takes a function is
+``inline="always"``: inlined into the model's ``@njit(cache=True)`` kernel, the function is a
+static call there, so numba caches the kernel (a function passed at run time to a compiled
+callee would be a dynamic address, which numba cannot cache). A model that wants a path
+compiled once (e.g. :func:`finish_step`, the rare path) wraps it in its own cached function.
 
-* ``rhs(t, y, s, p, mode, dydt)``: the vector field of the piece ``mode`` (int64 array, one
-  entry -1/0/+1 per switching variable), valid also outside that piece's region.
-* ``out(t, y, s, p, row)``: one output row.
-* ``jac(t, y, s, p, mode, J)``: ∂f/∂y of the piece ``mode``.
+* ``f(u, k, s, mode, ctx, prev) -> (du, aux)``: the vector field of the piece ``mode`` (a tuple
+  of -1/0/+1, one per switching variable; the piece extended beyond its region) at stage ``k``
+  (0..5) of a step, speed ``s``. ``ctx`` is the model's constant data (parameters, a rotating
+  phase, ...); ``aux`` is any value the model carries from one stage to the next (``prev``: the
+  previous stage's ``aux``, ``aux0`` for the first stage), e.g. a forcing term memoised on the
+  phase it was computed at.
+* ``jvp(u, v, mode, ctx) -> dv``: the tangent dynamics ∂f/∂u · v of the piece ``mode``.
 
 Switching variable ``j`` is the state ``y[pos[j]]`` with time derivative ``y[vel[j]]`` and edges
-``lo[j] <= hi[j]``. The vector field must be *continuous* across every edge (true for dead
-zones: the force is continuous, only its slope jumps). Then the saltation matrix of the tangent
-dynamics at an edge is the identity, so the tangent vector in :func:`rkb5_event_benettin` is
-propagated with the Jacobian of the current piece and simply continues across an edge.
-
-Numba caches each compiled function by its own file only: the cached kernels of
-``rotor_twin.models.gear_pair`` (``gp_rkb5_block``) compile ``first_exit`` into themselves, so
-after editing this file delete ``rotor_twin/models/__pycache__/gear_pair.*.nb[ic]``, or
-they keep the old code.
+``lo[j] <= hi[j]`` (``pos``, ``vel``, ``lo``, ``hi`` tuples). The speed follows
+``rotor_twin.integrate.ramp.ramp_speed`` over ``ramp = (t0, T, s0, s1)`` (``T = 0``: constant
+``s1``). The vector field must be *continuous* across every edge (true for dead zones: the force
+is continuous, only its slope jumps). Then the saltation matrix of the tangent dynamics at an
+edge is the identity, so the tangent vector in :func:`rkb5_event_benettin` is propagated with
+the Jacobian of the current piece and simply continues across an edge.
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numba import njit
+from numba.cpython.unsafe import tuple as _unsafe_tuple
 
-# Butcher tableau of the paper's RKB5 (paper 002, eq. 16)
+from rotor_twin.integrate.ramp import ramp_speed
+
+__all__ = ["MAX_EVENTS_PER_STEP", "earliest_exit", "finish_step", "first_exit", "may_exit",
+           "regions", "rkb5_event_benettin", "rkb5_step", "rkb5_tangent_step", "switch",
+           "tangent_advance"]
+
+# (tup, index, value) -> a copy of the tuple with one item replaced (a numba intrinsic; Any: its
+# Python-level signature carries numba's typing context as the first parameter)
+tuple_setitem: Any = _unsafe_tuple.tuple_setitem
+
+# Butcher tableau of the paper's RKB5 (paper 002, eq. 16): the nodes
 _C2, _C3, _C4, _C5 = 0.25, 0.25, 0.5, 0.75
-_MAX_EVENTS_PER_STEP = 32
+MAX_EVENTS_PER_STEP = 32
+"""Edge crossings located per step at most (then the regions are re-read from the state)."""
 
 
-@njit(cache=True)
-def set_regions(y, pos, lo, hi, mode):  # pragma: no cover
-    """Regions of the switching variables from the positions (+1 above hi, -1 below lo, 0 in)."""
-    for j in range(pos.shape[0]):
-        x = y[pos[j]]
-        if x > hi[j]:
-            mode[j] = 1
-        elif x < lo[j]:
-            mode[j] = -1
-        else:
-            mode[j] = 0
+# ------------------------------------------------------------------ stage arguments (tableau)
+# y + h Σ_j a_ij k_j, one function per stage of the RKB5 tableau, element by element (the
+# operations and their order are those of the printed formula, so every model gets the same
+# rounding).
 
 
-@njit(cache=False)  # takes functions: not cacheable across processes
-def rkb5_step(rhs, t, y, h, sa, sdot, p, mode, K, tmp, yout):  # pragma: no cover
-    """One RKB5 step of the frozen piece ``mode``: ``yout`` = y(t + h), speed sa + sdot (τ - t)."""
-    m = y.shape[0]
-    k1, k2, k3, k4, k5, k6 = K[0], K[1], K[2], K[3], K[4], K[5]
-    rhs(t, y, sa, p, mode, k1)
-    for q in range(m):
-        tmp[q] = y[q] + h * 0.25 * k1[q]
-    rhs(t + _C2 * h, tmp, sa + sdot * _C2 * h, p, mode, k2)
-    for q in range(m):
-        tmp[q] = y[q] + h * 0.125 * (k1[q] + k2[q])
-    rhs(t + _C3 * h, tmp, sa + sdot * _C3 * h, p, mode, k3)
-    for q in range(m):
-        tmp[q] = y[q] + h * (k3[q] - 0.5 * k2[q])
-    rhs(t + _C4 * h, tmp, sa + sdot * _C4 * h, p, mode, k4)
-    for q in range(m):
-        tmp[q] = y[q] + h * (3.0 * k1[q] + 9.0 * k4[q]) / 16.0
-    rhs(t + _C5 * h, tmp, sa + sdot * _C5 * h, p, mode, k5)
-    for q in range(m):
-        tmp[q] = y[q] + h * (-3.0 * k1[q] + 2.0 * k2[q] + 12.0 * (k3[q] - k4[q])
-                             + 8.0 * k5[q]) / 7.0
-    rhs(t + h, tmp, sa + sdot * h, p, mode, k6)
-    for q in range(m):
-        yout[q] = y[q] + h * (7.0 * (k1[q] + k6[q]) + 32.0 * (k3[q] + k5[q])
-                              + 12.0 * k4[q]) / 90.0
+@njit(inline="always")
+def _arg2(y, h, a):  # pragma: no cover
+    hq = h * 0.25
+    u = y
+    for q in range(len(y)):
+        u = tuple_setitem(u, q, y[q] + hq * a[q])
+    return u
 
 
-@njit(cache=True)
-def _stage(y, h, K, i, out):  # pragma: no cover
-    """Stage-``i`` argument y + h Σ_j a_ij K_j of the RKB5 tableau (reads only rows j < i)."""
-    for q in range(y.shape[0]):
-        if i == 1:
-            d = 0.25 * K[0, q]
-        elif i == 2:
-            d = 0.125 * (K[0, q] + K[1, q])
-        elif i == 3:
-            d = K[2, q] - 0.5 * K[1, q]
-        elif i == 4:
-            d = (3.0 * K[0, q] + 9.0 * K[3, q]) / 16.0
-        else:
-            d = (-3.0 * K[0, q] + 2.0 * K[1, q] + 12.0 * (K[2, q] - K[3, q]) + 8.0 * K[4, q]) / 7.0
-        out[q] = y[q] + h * d
+@njit(inline="always")
+def _arg3(y, h, a, b):  # pragma: no cover
+    he = h * 0.125
+    u = y
+    for q in range(len(y)):
+        u = tuple_setitem(u, q, y[q] + he * (a[q] + b[q]))
+    return u
 
 
-@njit(cache=False)  # takes functions: not cacheable across processes
-def rkb5_tangent_step(rhs, jac, t, y, v, h, sa, sdot, p, mode, K, KV, J, tmp, tv, yout,
-                      vout):  # pragma: no cover
-    """One RKB5 step of state and tangent vector (the exact derivative of the step map).
+@njit(inline="always")
+def _arg4(y, h, b, c):  # pragma: no cover
+    u = y
+    for q in range(len(y)):
+        u = tuple_setitem(u, q, y[q] + h * (c[q] - 0.5 * b[q]))
+    return u
 
-    Stage i evaluates f and its Jacobian at the stage state and the tangent stage
-    k_v,i = J(stage_i) (v + h Σ_j a_ij k_v,j); only already computed stages are read.
+
+@njit(inline="always")
+def _arg5(y, h, a, d):  # pragma: no cover
+    u = y
+    for q in range(len(y)):
+        u = tuple_setitem(u, q, y[q] + h * (3.0 * a[q] + 9.0 * d[q]) / 16.0)
+    return u
+
+
+@njit(inline="always")
+def _arg6(y, h, a, b, c, d, e):  # pragma: no cover
+    u = y
+    for q in range(len(y)):
+        u = tuple_setitem(u, q, y[q] + h * (-3.0 * a[q] + 2.0 * b[q] + 12.0 * (c[q] - d[q])
+                                            + 8.0 * e[q]) / 7.0)
+    return u
+
+
+@njit(inline="always")
+def _arg6_tangent(y, h, a, b, c, d, e):  # pragma: no cover
+    """Stage 6 as the tangent step forms it: y + h ((...)/7) (stages 2-5 agree bit for bit)."""
+    u = y
+    for q in range(len(y)):
+        u = tuple_setitem(u, q, y[q] + h * ((-3.0 * a[q] + 2.0 * b[q] + 12.0 * (c[q] - d[q])
+                                             + 8.0 * e[q]) / 7.0))
+    return u
+
+
+@njit(inline="always")
+def _update(y, h, a, c, d, e, f):  # pragma: no cover
+    u = y
+    for q in range(len(y)):
+        u = tuple_setitem(u, q, y[q] + h * (7.0 * (a[q] + f[q]) + 32.0 * (c[q] + e[q])
+                                            + 12.0 * d[q]) / 90.0)
+    return u
+
+
+# ----------------------------------------------------------------------------- the step
+
+
+@njit(inline="always")
+def rkb5_step(f, y, h, t, ramp, mode, ctx, aux0):  # pragma: no cover
+    """One RKB5 step (paper 002, eqs. 15-16) of the frozen piece ``mode``: y(t + h) from y(t)."""
+    t0, T, s0, s1 = ramp
+    a, x = f(y, 0, ramp_speed(t, t0, T, s0, s1), mode, ctx, aux0)
+    u = _arg2(y, h, a)
+    b, x = f(u, 1, ramp_speed(t + _C2 * h, t0, T, s0, s1), mode, ctx, x)
+    u = _arg3(y, h, a, b)
+    c, x = f(u, 2, ramp_speed(t + _C3 * h, t0, T, s0, s1), mode, ctx, x)
+    u = _arg4(y, h, b, c)
+    d, x = f(u, 3, ramp_speed(t + _C4 * h, t0, T, s0, s1), mode, ctx, x)
+    u = _arg5(y, h, a, d)
+    e, x = f(u, 4, ramp_speed(t + _C5 * h, t0, T, s0, s1), mode, ctx, x)
+    u = _arg6(y, h, a, b, c, d, e)
+    g, x = f(u, 5, ramp_speed(t + h, t0, T, s0, s1), mode, ctx, x)
+    return _update(y, h, a, c, d, e, g)
+
+
+@njit(inline="always")
+def rkb5_tangent_step(f, jvp, y, v, h, s, mode, ctx, aux0):  # pragma: no cover
+    """One RKB5 step of state and tangent vector at constant speed ``s``: (y(t+h), v(t+h)).
+
+    The tangent is the exact derivative of the discrete step map: stage i evaluates f and the
+    tangent stage k_v,i = J(stage_i) (v + h Σ_j a_ij k_v,j) of the piece ``mode``.
     """
-    m = y.shape[0]
-    for i in range(6):
-        if i == 0:
-            ci = 0.0
-            for q in range(m):
-                tmp[q] = y[q]
-                tv[q] = v[q]
-        else:
-            ci = _C2 if i == 1 else (_C3 if i == 2 else (_C4 if i == 3 else (
-                _C5 if i == 4 else 1.0)))
-            _stage(y, h, K, i, tmp)
-            _stage(v, h, KV, i, tv)
-        s = sa + sdot * ci * h
-        rhs(t + ci * h, tmp, s, p, mode, K[i])
-        jac(t + ci * h, tmp, s, p, mode, J)
-        for a in range(m):
-            acc = 0.0
-            for b in range(m):
-                acc += J[a, b] * tv[b]
-            KV[i, a] = acc
-    for q in range(m):
-        yout[q] = y[q] + h * (7.0 * (K[0, q] + K[5, q]) + 32.0 * (K[2, q] + K[4, q])
-                              + 12.0 * K[3, q]) / 90.0
-        vout[q] = v[q] + h * (7.0 * (KV[0, q] + KV[5, q]) + 32.0 * (KV[2, q] + KV[4, q])
-                              + 12.0 * KV[3, q]) / 90.0
+    a, x = f(y, 0, s, mode, ctx, aux0)
+    va = jvp(y, v, mode, ctx)
+    u = _arg2(y, h, a)
+    w = _arg2(v, h, va)
+    b, x = f(u, 1, s, mode, ctx, x)
+    vb = jvp(u, w, mode, ctx)
+    u = _arg3(y, h, a, b)
+    w = _arg3(v, h, va, vb)
+    c, x = f(u, 2, s, mode, ctx, x)
+    vc = jvp(u, w, mode, ctx)
+    u = _arg4(y, h, b, c)
+    w = _arg4(v, h, vb, vc)
+    d, x = f(u, 3, s, mode, ctx, x)
+    vd = jvp(u, w, mode, ctx)
+    u = _arg5(y, h, a, d)
+    w = _arg5(v, h, va, vd)
+    e, x = f(u, 4, s, mode, ctx, x)
+    ve = jvp(u, w, mode, ctx)
+    u = _arg6_tangent(y, h, a, b, c, d, e)
+    w = _arg6_tangent(v, h, va, vb, vc, vd, ve)
+    g, x = f(u, 5, s, mode, ctx, x)
+    vg = jvp(u, w, mode, ctx)
+    return _update(y, h, a, c, d, e, g), _update(v, h, va, vc, vd, ve, vg)
+
+
+# --------------------------------------------------------------------- regions and edges
+
+
+@njit(inline="always")
+def regions(y, pos, lo, hi):  # pragma: no cover
+    """Regions of the switching variables from the positions (+1 above hi, -1 below lo, 0 in)."""
+    mode = pos
+    for j in range(len(pos)):
+        x = y[pos[j]]
+        r = 0
+        if x > hi[j]:
+            r = 1
+        elif x < lo[j]:
+            r = -1
+        mode = tuple_setitem(mode, j, r)
+    return mode
+
+
+@njit(inline="always")
+def switch(mode, j, sgn):  # pragma: no cover
+    """Region change of variable ``j`` at its edge: enter the contact by ``sgn``, or leave it."""
+    if mode[j] == 0:
+        r = 1 if sgn > 0.0 else -1
+    else:
+        r = 0
+    return tuple_setitem(mode, j, r)
 
 
 @njit(cache=True)
@@ -146,13 +226,6 @@ def _hermite(x0, d0, x1, d1, th):  # pragma: no cover
     t3 = t2 * th
     return ((2.0 * t3 - 3.0 * t2 + 1.0) * x0 + (t3 - 2.0 * t2 + th) * d0
             + (-2.0 * t3 + 3.0 * t2) * x1 + (t3 - t2) * d1)
-
-
-@njit(cache=True)
-def _hermite_d(x0, d0, x1, d1, th):  # pragma: no cover
-    t2 = th * th
-    return ((6.0 * t2 - 6.0 * th) * x0 + (3.0 * t2 - 4.0 * th + 1.0) * d0
-            + (-6.0 * t2 + 6.0 * th) * x1 + (3.0 * t2 - 2.0 * th) * d1)
 
 
 @njit(cache=True)
@@ -268,14 +341,14 @@ def _bisect(x0, d0, x1, d1, level, sgn, ta, tb):  # pragma: no cover
     return tb
 
 
-@njit(cache=True)
-def _may_exit(y, yn, h, pos, vel, lo, hi, mode):  # pragma: no cover
+@njit(inline="always")
+def may_exit(y, yn, h, pos, vel, lo, hi, mode):  # pragma: no cover
     """Cheap test: can any switching position have left its region during the trial step?
 
     The cubic Hermite interpolant lies within [min(x0, x1) - r, max(x0, x1) + r] with
     r = 4/27 (|d0| + |d1|), so a step whose bounds stay inside the region has no exit.
     """
-    for j in range(pos.shape[0]):
+    for j in range(len(pos)):
         x0 = y[pos[j]]
         x1 = yn[pos[j]]
         r = 0.15 * h * (abs(y[vel[j]]) + abs(yn[vel[j]]))
@@ -291,14 +364,14 @@ def _may_exit(y, yn, h, pos, vel, lo, hi, mode):  # pragma: no cover
     return False
 
 
-@njit(cache=True)
-def _earliest_exit(y, yn, h, pos, vel, lo, hi, mode):  # pragma: no cover
+@njit(inline="always")
+def earliest_exit(y, yn, h, pos, vel, lo, hi, mode):  # pragma: no cover
     """(θ, j, level, sgn) of the earliest region exit over the trial step, θ = -1 if none."""
     best = 2.0
     bj = -1
     blev = 0.0
     bsgn = 0.0
-    for j in range(pos.shape[0]):
+    for j in range(len(pos)):
         x0 = y[pos[j]]
         x1 = yn[pos[j]]
         d0 = h * y[vel[j]]
@@ -324,21 +397,21 @@ def _earliest_exit(y, yn, h, pos, vel, lo, hi, mode):  # pragma: no cover
     return best, bj, blev, bsgn
 
 
-@njit(cache=True)
-def _switch(mode, j, sgn):  # pragma: no cover
-    if mode[j] == 0:
-        mode[j] = 1 if sgn > 0.0 else -1
-    else:
-        mode[j] = 0
+# --------------------------------------------------------------- steps across the edges
 
 
-@njit(cache=False)  # takes functions: not cacheable across processes
-def _newton_edge(rhs, tc, y, rem, sc, sdot, p, mode, K, tmp, yn, th, j, lev, pos,
+@njit(inline="always")
+def _newton_edge(f, y, th, rem, t, ramp, mode, ctx, aux0, j, lev, pos,
                  vel):  # pragma: no cover
-    """Refine the edge time θ (fraction of ``rem``) by Newton on the frozen-piece step."""
+    """Newton on the frozen-piece step for the edge time θ (fraction of ``rem``).
+
+    Returns ``(θ, y(t + θ_last rem))``: the last iterate and the step of the iterate before it
+    (equal unless the five iterations ran out).
+    """
     tol = 1e-13 * (1.0 + abs(lev))
+    yn = y
     for _ in range(5):
-        rkb5_step(rhs, tc, y, th * rem, sc, sdot, p, mode, K, tmp, yn)
+        yn = rkb5_step(f, y, th * rem, t, ramp, mode, ctx, aux0)
         g = yn[pos[j]] - lev
         if abs(g) <= tol:
             break
@@ -349,165 +422,120 @@ def _newton_edge(rhs, tc, y, rem, sc, sdot, p, mode, K, tmp, yn, th, j, lev, pos
         if thn <= 0.0 or thn > 1.0:
             break
         th = thn
-    return th
+    return th, yn
 
 
-@njit(cache=False)  # takes functions: not cacheable across processes
-def _advance_state(rhs, t, y, h, sa, sdot, p, pos, vel, lo, hi, mode, K, tmp,
-                   yn):  # pragma: no cover
-    """Advance the state by ``h`` locating every edge crossing; returns the number handled."""
-    m = y.shape[0]
+@njit(inline="always")
+def finish_step(f, y, yn, h, t, ramp, mode, ctx, aux0, pos, vel, lo, hi):  # pragma: no cover
+    """Finish a step of length ``h`` from ``y`` at ``t`` whose trial step ``yn`` may leave a region.
+
+    Every edge crossing within the step is located (the earliest exit, Newton onto the edge,
+    switch, the rest of the step), at most :data:`MAX_EVENTS_PER_STEP`. Returns
+    ``(state, mode, number of located crossings)``.
+    """
     rem = h
     tc = t
-    sc = sa
     events = 0
+    first = True
     while rem > 0.0:
-        rkb5_step(rhs, tc, y, rem, sc, sdot, p, mode, K, tmp, yn)
-        th, j, lev, sgn = _earliest_exit(y, yn, rem, pos, vel, lo, hi, mode)
-        if th < 0.0 or events >= _MAX_EVENTS_PER_STEP:
-            for q in range(m):
-                y[q] = yn[q]
-            if events >= _MAX_EVENTS_PER_STEP:
-                set_regions(y, pos, lo, hi, mode)
+        if not first:
+            yn = rkb5_step(f, y, rem, tc, ramp, mode, ctx, aux0)
+        first = False
+        th, j, lev, sgn = earliest_exit(y, yn, rem, pos, vel, lo, hi, mode)
+        if th < 0.0 or events >= MAX_EVENTS_PER_STEP:
+            y = yn
+            if events >= MAX_EVENTS_PER_STEP:
+                mode = regions(y, pos, lo, hi)
             break
         events += 1
         if th * rem <= 1e-13 * h:
-            _switch(mode, j, sgn)  # already on the edge and leaving: switch, no motion
+            mode = switch(mode, j, sgn)  # already on the edge and leaving: switch, no motion
             continue
-        th = _newton_edge(rhs, tc, y, rem, sc, sdot, p, mode, K, tmp, yn, th, j, lev, pos, vel)
-        for q in range(m):
-            y[q] = yn[q]
-        _switch(mode, j, sgn)
+        th, yn = _newton_edge(f, y, th, rem, tc, ramp, mode, ctx, aux0, j, lev, pos, vel)
+        y = yn
+        mode = switch(mode, j, sgn)
         dt_done = th * rem
         tc += dt_done
-        sc += sdot * dt_done
         rem -= dt_done
         if rem <= 1e-13 * h:
             break
-    return events
+    return y, mode, events
 
 
-@njit(cache=False)  # takes functions: not cacheable across processes
-def _advance_tangent(rhs, jac, t, y, v, h, s, p, pos, vel, lo, hi, mode, K, KV, J, tmp, tv, yn,
-                     vn):  # pragma: no cover
-    """Advance state and tangent by ``h`` at constant speed, locating every edge crossing."""
-    m = y.shape[0]
+@njit(inline="always")
+def tangent_advance(f, jvp, y, v, h, s, mode, ctx, aux0, pos, vel, lo, hi):  # pragma: no cover
+    """Advance state and tangent by ``h`` at constant speed ``s``, locating every edge crossing.
+
+    Returns ``(state, tangent, mode, number of located crossings)``; the tangent crosses an edge
+    unchanged (identity saltation, module docstring).
+    """
+    ramp = (0.0, 0.0, s, s)
     rem = h
-    tc = t
+    tc = 0.0
     events = 0
     while rem > 0.0:
-        rkb5_step(rhs, tc, y, rem, s, 0.0, p, mode, K, tmp, yn)
-        if _may_exit(y, yn, rem, pos, vel, lo, hi, mode):
-            th, j, lev, sgn = _earliest_exit(y, yn, rem, pos, vel, lo, hi, mode)
+        yn = rkb5_step(f, y, rem, tc, ramp, mode, ctx, aux0)
+        if may_exit(y, yn, rem, pos, vel, lo, hi, mode):
+            th, j, lev, sgn = earliest_exit(y, yn, rem, pos, vel, lo, hi, mode)
         else:
             th, j, lev, sgn = -1.0, -1, 0.0, 0.0
-        if th < 0.0 or events >= _MAX_EVENTS_PER_STEP:
-            rkb5_tangent_step(rhs, jac, tc, y, v, rem, s, 0.0, p, mode, K, KV, J, tmp, tv, yn, vn)
-            for q in range(m):
-                y[q] = yn[q]
-                v[q] = vn[q]
-            if events >= _MAX_EVENTS_PER_STEP:
-                set_regions(y, pos, lo, hi, mode)
+        if th < 0.0 or events >= MAX_EVENTS_PER_STEP:
+            y, v = rkb5_tangent_step(f, jvp, y, v, rem, s, mode, ctx, aux0)
+            if events >= MAX_EVENTS_PER_STEP:
+                mode = regions(y, pos, lo, hi)
             break
         events += 1
         if th * rem <= 1e-13 * h:
-            _switch(mode, j, sgn)
+            mode = switch(mode, j, sgn)
             continue
-        th = _newton_edge(rhs, tc, y, rem, s, 0.0, p, mode, K, tmp, yn, th, j, lev, pos, vel)
-        rkb5_tangent_step(rhs, jac, tc, y, v, th * rem, s, 0.0, p, mode, K, KV, J, tmp, tv, yn,
-                          vn)
-        for q in range(m):
-            y[q] = yn[q]
-            v[q] = vn[q]
-        _switch(mode, j, sgn)
+        th, _ = _newton_edge(f, y, th, rem, tc, ramp, mode, ctx, aux0, j, lev, pos, vel)
+        y, v = rkb5_tangent_step(f, jvp, y, v, th * rem, s, mode, ctx, aux0)
+        mode = switch(mode, j, sgn)
         dt_done = th * rem
         tc += dt_done
         rem -= dt_done
         if rem <= 1e-13 * h:
             break
-    return events
+    return y, v, mode, events
 
 
-@njit(cache=False)  # takes functions: not cacheable across processes
-def rkb5_event_block(rhs, out, y, pos, vel, lo, hi, t0, dt, n_samples, substeps, p, s0, s1, Y,
-                     bound, locate):  # pragma: no cover
-    """Integrate ``n_samples`` output samples of spacing ``dt`` with ``substeps`` RKB5 steps each.
-
-    The speed ramps linearly from ``s0`` at ``t0`` to ``s1`` at ``t0 + n_samples dt``. ``y`` is
-    updated in place; row ``i`` of ``Y`` gets the outputs at ``t0 + (i+1) dt``. With ``locate``
-    every clearance-edge crossing is located (module docstring); without it the regions are
-    re-read at each step start (a plain fixed-step scheme, kept for comparison). Returns
-    ``(good, events)``: the number of good samples (less than ``n_samples`` if the state left
-    ``|y| <= bound`` or became non-finite) and the number of located edge crossings.
-    """
-    m = y.shape[0]
-    h = dt / substeps
-    T = dt * n_samples
-    sdot = (s1 - s0) / T if T > 0.0 else 0.0
-    K = np.empty((6, m))
-    tmp = np.empty(m)
-    yn = np.empty(m)
-    mode = np.empty(pos.shape[0], dtype=np.int64)
-    set_regions(y, pos, lo, hi, mode)
-    events = 0
-    for i in range(n_samples):
-        for k in range(substeps):
-            tau = (i * substeps + k) * h
-            if not locate:
-                set_regions(y, pos, lo, hi, mode)  # plain fixed step: regions at the step start
-            rkb5_step(rhs, t0 + tau, y, h, s0 + sdot * tau, sdot, p, mode, K, tmp, yn)
-            if locate and _may_exit(y, yn, h, pos, vel, lo, hi, mode):
-                events += _advance_state(rhs, t0 + tau, y, h, s0 + sdot * tau, sdot, p, pos, vel,
-                                         lo, hi, mode, K, tmp, yn)
-            else:
-                for q in range(m):
-                    y[q] = yn[q]
-        for q in range(m):
-            if not np.isfinite(y[q]) or abs(y[q]) > bound:
-                return i, events
-        te = t0 + (i + 1) * dt
-        out(te, y, s0 + sdot * (i + 1) * dt, p, Y[i])
-    return n_samples, events
-
-
-@njit(cache=False)  # takes functions: not cacheable across processes
-def rkb5_event_benettin(rhs, jac, y, pos, vel, lo, hi, t0, h, n_steps, renorm_every, p, s, v0,
-                        bound):  # pragma: no cover
+@njit(inline="always")
+def rkb5_event_benettin(f, jvp, y, v0, pos, vel, lo, hi, h, n_steps, renorm_every, s, ctx,
+                        aux0, bound):  # pragma: no cover
     """Largest Lyapunov exponent (Benettin) of a piecewise-smooth continuous field, RKB5 + events.
 
-    State and one tangent vector are advanced together with the same RKB5 stages (the tangent
-    is the exact derivative of the discrete step map inside each piece); edges are located as in
-    :func:`rkb5_event_block` and the tangent crosses them unchanged (identity saltation for a
+    State ``y`` and one tangent vector (``v0``, normalised first) are advanced together with the
+    same RKB5 stages (the tangent is the exact derivative of the discrete step map inside each
+    piece) over ``n_steps`` steps ``h`` at constant speed ``s``; edges are located as in
+    :func:`finish_step` and the tangent crosses them unchanged (identity saltation for a
     continuous field). ``v`` is renormalised every ``renorm_every`` steps and ``log |v|``
-    accumulated. Returns ``(lambda, ok)``, lambda in 1/(time unit of ``rhs``); ``ok`` is False
-    if the state or tangent stopped being finite or the state left ``|y| <= bound``.
+    accumulated. Returns ``(lambda, ok, end state)``, lambda in 1/(time unit of ``f``); ``ok``
+    is False if the state or tangent stopped being finite or the state left ``|y| <= bound``.
     """
-    m = y.shape[0]
-    v = v0.copy()
-    nv = np.sqrt(np.sum(v * v))
-    for q in range(m):
-        v[q] /= nv
-    K = np.empty((6, m))
-    KV = np.empty((6, m))
-    J = np.empty((m, m))
-    tmp = np.empty(m)
-    tv = np.empty(m)
-    yn = np.empty(m)
-    vn = np.empty(m)
-    mode = np.empty(pos.shape[0], dtype=np.int64)
-    set_regions(y, pos, lo, hi, mode)
+    nv = 0.0
+    for q in range(len(v0)):
+        nv += v0[q] * v0[q]
+    nv = np.sqrt(nv)
+    v = v0
+    for q in range(len(v0)):
+        v = tuple_setitem(v, q, v0[q] / nv)
+    mode = regions(y, pos, lo, hi)
     acc = 0.0
     for i in range(n_steps):
-        _advance_tangent(rhs, jac, t0 + i * h, y, v, h, s, p, pos, vel, lo, hi, mode, K, KV, J,
-                         tmp, tv, yn, vn)
+        y, v, mode, _ = tangent_advance(f, jvp, y, v, h, s, mode, ctx, aux0, pos, vel, lo, hi)
         if (i + 1) % renorm_every == 0 or i == n_steps - 1:
-            nv = np.sqrt(np.sum(v * v))
+            nv = 0.0
+            for q in range(len(v)):
+                nv += v[q] * v[q]
+            nv = np.sqrt(nv)
             if not np.isfinite(nv) or nv == 0.0:
-                return 0.0, False
-            for q in range(m):
+                return 0.0, False, y
+            for q in range(len(y)):
                 if not np.isfinite(y[q]) or abs(y[q]) > bound:
-                    return 0.0, False
+                    return 0.0, False, y
             acc += np.log(nv)
-            for q in range(m):
-                v[q] /= nv
-    return acc / (n_steps * h), True
+            vn = v
+            for q in range(len(v)):
+                vn = tuple_setitem(vn, q, v[q] / nv)
+            v = vn
+    return acc / (n_steps * h), True, y

@@ -1,9 +1,10 @@
-"""The gear pair's own scalar-state RKB5 kernel reproduces the generic event integrator (issue #7).
+"""The gear pair's scalar-state RKB5 kernels reproduce the generic array event integrator.
 
-``GearPair.advance`` and ``GearPair.strobe`` integrate with ``gp_rkb5_block`` (state, stages and
-contact regions in scalar locals, cached compilation). The generic path
-``rkb5_event_block(gp_rhs, gp_out, ..., locate=True)`` of ``rotor_twin.integrate.events`` is
-what Benettin's tangent integration still builds on. From the same state both must give the
+``GearPair.advance`` integrates with ``kernel.rkb5_block``, the dimensionless strobe study with
+``kernel.rkb5_block_exact_phase`` (state, stages and contact regions in scalar tuples, built on
+the blocks of ``rotor_twin.integrate.events``, cached compilation). The oracle is the generic
+array integrator ``oracles.rkb5_events.rkb5_event_block(gp_rhs, gp_out, ..., locate=True)`` on
+the array adapters of ``equations``. From the same state both must give the
 same outputs to round-off and the same number of located clearance-edge crossings: on every
 scenario (the chaotic ones over a short span: round-off grows there), along a speed ramp (where
 the kernel is the generic arithmetic exactly), with the load fluctuation F_o switched on and
@@ -21,13 +22,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from oracles.gear_pair import BOUND as _BOUND
+from oracles.gear_pair import POS_A as _POS
+from oracles.gear_pair import VEL_A as _VEL
+from oracles.gear_pair import edges, gp_out, gp_rhs
+from oracles.rkb5_events import rkb5_event_block
 from rotor_twin.config import load_scenario
-from rotor_twin.integrate.events import first_exit, rkb5_event_block
+from rotor_twin.integrate.events import first_exit
 from rotor_twin.models.base import DivergenceError
-from rotor_twin.models.gear_pair import (_BOUND, _POS, _VEL, N_OUT, GearPair, GearPairParams,
-                                         gp_out, gp_rhs, gp_rkb5_block)
+from rotor_twin.models.gear_pair import GearPair, GearPairParams
+from rotor_twin.models.gear_pair.equations import N_OUT
+from rotor_twin.models.gear_pair.kernel import rkb5_block, rkb5_block_exact_phase
+from rotor_twin.models.gear_pair.studies import strobe_dimensionless
 
-CONFIG = Path(__file__).resolve().parents[1] / "config"
+CONFIG = Path(__file__).resolve().parents[3] / "config"
 SCENARIOS = sorted(p.stem for p in CONFIG.glob("gear_pair_*.yaml"))
 
 
@@ -41,10 +49,10 @@ def _both(m: GearPair, y0: np.ndarray, n: int, dt: float, w0: float, w1: float,
         y = y0.copy()
         Y = np.full((n, N_OUT), np.nan)
         if new:
-            good, ev = gp_rkb5_block(y, t0, dt, n, sub, m._p, w0, w1, Y)
+            good, ev = rkb5_block(y, dt, n, sub, m.packed(), w0, w1, Y)
         else:
-            good, ev = rkb5_event_block(gp_rhs, gp_out, y, _POS, _VEL, m._lo, m._hi, t0, dt, n,
-                                        sub, m._p, w0, w1, Y, _BOUND, True)
+            good, ev = rkb5_event_block(gp_rhs, gp_out, y, _POS, _VEL, *edges(m), t0, dt, n,
+                                        sub, m.packed(), w0, w1, Y, _BOUND, True)
         res.append((good, ev, Y, y))
     return res
 
@@ -63,7 +71,7 @@ def test_kernel_equals_generic_event_rkb5_on_every_scenario(name):
     m = load_scenario(CONFIG / f"{name}.yaml").make_model()
     w = m.params.omega_i
     y = m.initial_state()
-    m.strobe(y, w, 200)  # past the transient
+    strobe_dimensionless(m, y, w, 200)  # past the transient
     dt = 1e-4 * m.params.omega_n  # 10 kHz output
     n = 100 if "chaos" in name else 3000  # chaotic: a short span (round-off grows there)
     res = _both(m, y, n, dt, w, w, t0=3.0)
@@ -74,19 +82,20 @@ def test_kernel_equals_generic_event_rkb5_on_every_scenario(name):
 
 
 def test_kernel_without_rotation_is_the_generic_arithmetic_over_a_chaotic_second():
-    """rotate=False (used by strobe): the generic numbers to the last bit; on the chaotic
-    scenario over 1 s (thousands of edge crossings) any round-off difference would grow to O(1)."""
+    """rkb5_block_exact_phase (used by the strobe study): the generic numbers to the last bit;
+    on the chaotic scenario over 1 s (thousands of edge crossings) any round-off difference
+    would grow to O(1)."""
     m = load_scenario(CONFIG / "gear_pair_chaos.yaml").make_model()
     w = m.params.omega_i
     y = m.initial_state()
-    m.strobe(y, w, 200)
+    strobe_dimensionless(m, y, w, 200)
     dt = 1e-4 * m.params.omega_n
     sub = m.substeps(1e-4, m.omega_to_speed(w))
     ya, yb = y.copy(), y.copy()
     Ya, Yb = np.empty((10000, N_OUT)), np.empty((10000, N_OUT))
-    ra = rkb5_event_block(gp_rhs, gp_out, ya, _POS, _VEL, m._lo, m._hi, 0.0, dt, 10000, sub,
-                          m._p, w, w, Ya, _BOUND, True)
-    rb = gp_rkb5_block(yb, 0.0, dt, 10000, sub, m._p, w, w, Yb, False)
+    ra = rkb5_event_block(gp_rhs, gp_out, ya, _POS, _VEL, *edges(m), 0.0, dt, 10000, sub,
+                          m.packed(), w, w, Ya, _BOUND, True)
+    rb = rkb5_block_exact_phase(yb, dt, 10000, sub, m.packed(), w, w, Yb)
     assert ra == rb and ra[1] > 1000
     assert np.max(np.abs(Ya - Yb) / (np.max(np.abs(Ya), axis=0) + 1e-300)) < 1e-13
 
@@ -94,7 +103,7 @@ def test_kernel_without_rotation_is_the_generic_arithmetic_over_a_chaotic_second
 def test_kernel_equals_generic_along_a_speed_ramp_with_load_fluctuation():
     m = GearPair(GearPairParams(F_Ro=0.02, F_d=0.02, F_p=0.02, F_o=0.02, psi_o=0.3, psi_i=0.1))
     y = m.initial_state()
-    m.strobe(y, 1.0, 100)
+    strobe_dimensionless(m, y, 1.0, 100)
     res = _both(m, y, 800, 0.5, 0.9, 1.2)
     assert res[0][0] == 800 and res[0][1] > 10
     _assert_same(res, rtol=1e-13)  # a ramp: the generic arithmetic, to the last bits
@@ -121,18 +130,19 @@ def test_kernel_stops_at_the_same_sample_on_a_non_finite_state():
         m.advance(y, 0.0, 10, 1e-4, 100.0, 100.0)
 
 
-def test_advance_and_strobe_equal_the_generic_path():
+def test_advance_and_strobe_study_equal_the_generic_path():
     m = GearPair(GearPairParams(F_Ro=0.02, F_d=0.02, F_p=0.02))
     w = 1.1
-    # strobe: one generic block per excitation period (regions re-read at each period start),
-    # bit for bit (strobe does not rotate the phase)
+    # the strobe study: one generic block per excitation period (regions re-read at each period
+    # start), bit for bit (the strobe study does not rotate the phase)
     ya = m.initial_state()
     yg = ya.copy()
-    P = m.strobe(ya, w, 40, n_per=8, substeps=4)
+    P = strobe_dimensionless(m, ya, w, 40, n_per=8, substeps=4)
     Y = np.empty((8, N_OUT))
     for k in range(40):
-        assert rkb5_event_block(gp_rhs, gp_out, yg, _POS, _VEL, m._lo, m._hi, 0.0,
-                                2 * math.pi / w / 8, 8, 4, m._p, w, w, Y, _BOUND, True)[0] == 8
+        assert rkb5_event_block(gp_rhs, gp_out, yg, _POS, _VEL, *edges(m), 0.0,
+                                2 * math.pi / w / 8, 8, 4, m.packed(), w, w, Y, _BOUND,
+                                True)[0] == 8
         assert np.max(np.abs(P[k] - yg) / (np.abs(yg) + 1.0)) < 1e-13  # no rotation
     # advance: SI in and out, the generic kernel on the dimensionless time
     speed = m.omega_to_speed(w)

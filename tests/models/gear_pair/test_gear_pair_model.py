@@ -8,23 +8,28 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from oracles.gear_pair import BOUND as _BOUND
+from oracles.gear_pair import POS_A as _POS
+from oracles.gear_pair import VEL_A as _VEL
+from oracles.gear_pair import edges, gp_out, gp_rhs, rhs_numpy
+from oracles.rkb5_events import rkb5_event_block
 from rotor_twin.config import load_scenario, parse_scenario
 from rotor_twin.errors import ConfigError
-from rotor_twin.integrate.events import rkb5_event_block
 from rotor_twin.models.base import DivergenceError
-from rotor_twin.models.gear_pair import (_BOUND, _POS, _VEL, N_OUT, GearPair, GearPairParams,
-                                         gp_out, gp_rhs)
+from rotor_twin.models.gear_pair import GearPair, GearPairParams
+from rotor_twin.models.gear_pair.equations import N_OUT
+from rotor_twin.models.gear_pair.studies import strobe_dimensionless
 from rotor_twin.models.piecewise import backlash, backlash_region, backlash_slope
 from rotor_twin.models.registry import model_class
 
-CONFIG = Path(__file__).resolve().parents[1] / "config"
+CONFIG = Path(__file__).resolve().parents[3] / "config"
 LIGHT = dict(F_Ro=0.02, F_d=0.02, F_p=0.02)  # light load: the teeth separate every period
 
 
 def _settled(params: GearPairParams, omega: float, periods: int) -> tuple[GearPair, np.ndarray]:
     m = GearPair(params)
     y = m.initial_state()
-    m.strobe(y, omega, periods)
+    strobe_dimensionless(m, y, omega, periods)
     return m, y
 
 
@@ -32,9 +37,9 @@ def _run(m: GearPair, y0: np.ndarray, omega: float, periods: int, steps: int,
          locate: bool = True) -> np.ndarray:
     y = y0.copy()
     Y = np.empty((periods, N_OUT))
-    good, _ = rkb5_event_block(gp_rhs, gp_out, y, _POS, _VEL, m._lo, m._hi, 0.0,
-                               2 * np.pi / omega, periods, steps, m._p, omega, omega, Y, _BOUND,
-                               locate)
+    good, _ = rkb5_event_block(gp_rhs, gp_out, y, _POS, _VEL, *edges(m), 0.0,
+                               2 * np.pi / omega, periods, steps, m.packed(), omega, omega, Y,
+                               _BOUND, locate)
     assert good == periods
     return y
 
@@ -72,7 +77,8 @@ def test_bad_parameters_give_one_line_errors_naming_the_key():
 
 
 def test_compiled_rhs_equals_numpy_reference_and_eq_14_matrices():
-    """gp_rhs (frozen piece = true region) equals rhs_numpy and M U'' + C U' + K f(U) = F(t)."""
+    """equations.field (frozen piece = true region; gp_rhs) equals the independent numpy
+    rhs_numpy, as does the model's interpreted rhs_numpy, and M U'' + C U' + K f(U) = F(t)."""
     rng = np.random.default_rng(3)
     P = GearPairParams(k13=0.3, k23=0.2, zeta11=0.02, zeta22=0.03, F_o=0.04, psi_o=0.3,
                        beta_d=0.5, beta_p=0.8)
@@ -84,9 +90,11 @@ def test_compiled_rhs_equals_numpy_reference_and_eq_14_matrices():
                          backlash_region(y[2], P.beta_r)])
         w = rng.uniform(0.3, 2.0)
         dy = np.empty(7)
-        gp_rhs(0.0, y, w, m._p, mode, dy)
-        ref = m.rhs_numpy(0.0, y, m.omega_to_speed(w)) / P.omega_n
+        gp_rhs(0.0, y, w, m.packed(), mode, dy)
+        ref = rhs_numpy(m, 0.0, y, m.omega_to_speed(w)) / P.omega_n
         np.testing.assert_allclose(dy, ref, rtol=1e-12, atol=1e-12)
+        own = m.rhs_numpy(0.0, y, m.omega_to_speed(w)) / P.omega_n
+        np.testing.assert_allclose(own, ref, rtol=1e-12, atol=1e-12)
         f = np.array([backlash(y[0], P.beta_d), backlash(y[1], P.beta_p), backlash(y[2], P.beta_r)])
         F = np.array([-P.F_d, P.F_p, P.F_Ro - P.F_i * w * w * np.sin(y[6] + P.psi_i)
                       + P.F_o * np.sin(y[6] + P.psi_o)])
@@ -95,11 +103,11 @@ def test_compiled_rhs_equals_numpy_reference_and_eq_14_matrices():
 
 def test_static_equilibrium_is_a_fixed_point_without_excitation():
     m = GearPair(GearPairParams(F_i=0.0, ic_offset=0.0))
-    y = m.static_equilibrium()
+    y = m.equilibrium()
     dy = np.empty(7)
     mode = np.array([backlash_region(y[0], 1.0), backlash_region(y[1], 1.0),
                      backlash_region(y[2], 1.0)])
-    gp_rhs(0.0, y, 1.0, m._p, mode, dy)
+    gp_rhs(0.0, y, 1.0, m.packed(), mode, dy)
     assert np.max(np.abs(dy[:6])) < 1e-14
     blk = m.advance(y, 0.0, 200, 1e-4, 100.0, 100.0)
     assert np.ptp(blk.y[:, m.channel_index("dte")]) < 1e-15
@@ -122,14 +130,15 @@ def test_event_located_rkb5_is_fifth_order_through_tooth_impacts():
 
 
 def test_advance_matches_solve_ivp_on_the_numpy_reference():
-    """advance() (SI, RKB5 + events) against DOP853 (rtol 1e-11) on rhs_numpy, 20 periods."""
+    """advance() (SI, RKB5 + events) against DOP853 (rtol 1e-11) on the independent numpy
+    rhs_numpy, 20 periods."""
     m, y0 = _settled(GearPairParams(**LIGHT), 1.1, 200)
     speed = m.omega_to_speed(1.1)
     T = m.strobe_period(speed)
     y = y0.copy()
     blk = m.advance(y, 0.0, 20 * 16, T / 16, speed, speed)
-    sol = solve_ivp(m.rhs_numpy, (0.0, 20 * T), y0, method="DOP853", rtol=1e-11, atol=1e-13,
-                    args=(speed,), dense_output=True)
+    sol = solve_ivp(lambda t, y, s: rhs_numpy(m, t, y, s), (0.0, 20 * T), y0, method="DOP853",
+                    rtol=1e-11, atol=1e-13, args=(speed,), dense_output=True)
     ref = sol.sol(blk.t)
     b = m.params.b_c
     assert np.max(np.abs(blk.y[:, m.channel_index("dte")] / b - ref[2])) < 1e-6
@@ -198,7 +207,7 @@ def test_without_clearances_the_response_is_the_linear_frequency_response():
     m = GearPair(P)
     for w in (0.6, 0.8675, 1.3):
         y = m.initial_state()
-        m.strobe(y, w, 600)
+        strobe_dimensionless(m, y, w, 600)
         speed = m.omega_to_speed(w)
         blk = m.advance(y, 0.0, 256, m.strobe_period(speed) / 64, speed, speed)
         x = blk.y[:, m.channel_index("dte")] / P.b_c
@@ -245,8 +254,8 @@ def test_benettin_agrees_with_finite_differences_through_contact_changes():
     yb[:6] += d0 * u / np.linalg.norm(u)
     acc = 0.0
     for _ in range(n):
-        m.strobe(ya, 1.40, 1)
-        m.strobe(yb, 1.40, 1)
+        strobe_dimensionless(m, ya, 1.40, 1)
+        strobe_dimensionless(m, yb, 1.40, 1)
         d = np.linalg.norm(yb[:6] - ya[:6])
         acc += math.log(d / d0)
         yb[:6] = ya[:6] + (yb[:6] - ya[:6]) * d0 / d
@@ -260,8 +269,8 @@ def _regime(m: GearPair, y: np.ndarray, w: float, settle: int) -> tuple[int, flo
     """(period n or 0, Lyapunov exponent in 1/t or NaN, strobe states) after ``settle`` periods."""
     from rotor_twin.integrate.sweep import classify_period
 
-    m.strobe(y, w, settle)
-    P = m.strobe(y, w, 48)
+    strobe_dimensionless(m, y, w, settle)
+    P = strobe_dimensionless(m, y, w, 48)
     per = classify_period(P[:, :6], np.ptp(P[:, 2]) + 1e-3, 12, 1e-4).period
     lam = math.nan if per else m.lyapunov_dimensionless(y.copy(), w, 300 * 2 * np.pi / w)
     return per, lam, P
@@ -315,7 +324,7 @@ def test_soft_bearings_fig_5_chaos_band_up_to_near_1_415():
     the path, and ω = 1.415 itself is quasi-periodic in the twin (docs/models/gear_pair.md)."""
     m = GearPair(GearPairParams())
     y = m.initial_state()
-    m.strobe(y, 1.24, 1000)
+    strobe_dimensionless(m, y, 1.24, 1000)
     lams = {}
     for w in (1.25, 1.28, 1.31, 1.34, 1.37, 1.40):
         per, lam, _ = _regime(m, y, w, 300)
