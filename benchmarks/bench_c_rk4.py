@@ -7,7 +7,7 @@ stable):
 
 * **C**: ``benchmarks/c/gc_rk4.c``, the 4-state nondimensional form (scaling of eq. (4)),
   compiled now with ``gcc -O3 -march=native`` and called through ctypes once for the whole span;
-* **twin kernel**: ``rotor_twin.models.gear_coupling_kernel.gc_rk4_block``, the kernel that
+* **twin kernel**: ``rotor_twin.models.gear_coupling_rotor.kernel.gc_rk4_block``, the kernel that
   ``GearCouplingRotor.advance`` calls (5 SI states, 13 SI output channels per sample), in its
   fixed-step mode (``capped=False``: the stability cap is not evaluated, every step is h_max, as
   in the C file). The target is judged on this line. Same equations, same steps, same results
@@ -16,8 +16,8 @@ stable):
   over C is that saving, not code generation (the numba scalar-state port below does what the C
   file does);
 * **twin kernel, capped**: the same kernel exactly as ``advance`` runs it (``capped=True``: the
-  step cap of ``gc_hcap``, skipped where the slip velocity is safely above the sticking range;
-  on this limit cycle it never binds, so the steps are the same and the difference is the cost
+  step cap of ``equations.step_cap``, skipped where the slip velocity is safely above the
+  sticking range; on this limit cycle it never binds, so the steps are the same and the difference is the cost
   of the cap);
 * **generic shared kernel**: the array-form ``rk4_block`` of ``tests/oracles/rk4.py`` with the
   model's ``gc_rhs`` / ``gc_out`` passed as numba first-class functions (state and stages in small
@@ -196,8 +196,8 @@ def run(ctx: Context) -> None:
     from rotor_twin.config import load_scenario
     sys.path.insert(0, str(REPO / "tests"))  # the array-form generic RK4 is a test oracle
     from oracles.rk4 import rk4_block
-    from rotor_twin.models.gear_coupling_kernel import gc_rk4_block
-    from rotor_twin.models.gear_coupling_rotor import N_OUT, gc_out, gc_rhs
+    from rotor_twin.models.gear_coupling_rotor.equations import N_OUT, gc_out, gc_rhs
+    from rotor_twin.models.gear_coupling_rotor.kernel import gc_rk4_block
     from rotor_twin.simulation import Simulation
 
     sc = load_scenario(REPO / "config" / "gear_coupling_limit_cycle.yaml")
@@ -240,7 +240,7 @@ def run(ctx: Context) -> None:
     if fixed_steps != n_steps:
         raise RuntimeError(f"fixed-step kernel took {fixed_steps} steps, expected {n_steps}")
 
-    # ---- the same kernel in the capped mode of advance (gc_hcap evaluated every step)
+    # ---- the same kernel in the capped mode of advance (the step cap evaluated every step)
     Ycap = np.empty((n_samples, N_OUT))
     capped_steps = 0
 

@@ -1,5 +1,6 @@
-"""Shooting / Floquet / continuation (rotor_twin.integrate.shooting) and the capped RK4 block
-integrator (rotor_twin.integrate.rk4_capped) against closed-form reference systems."""
+"""Shooting / Floquet / continuation (rotor_twin.integrate.shooting), the capped RK4 step rule
+(rotor_twin.integrate.rk4_capped) and the array-form capped RK4 block integrator of the oracles
+against closed-form reference systems."""
 from __future__ import annotations
 
 import math
@@ -8,10 +9,16 @@ import numpy as np
 import pytest
 from numba import njit
 
+from oracles.rk4_capped import rk4_block_capped
 from rotor_twin.integrate.errors import ShootingError
-from rotor_twin.integrate.rk4_capped import rk4_block_capped
-from rotor_twin.integrate.shooting import (continue_forced, floquet_multipliers, monodromy,
-                                           shoot_autonomous, shoot_forced)
+from rotor_twin.integrate.rk4_capped import capped_step
+from rotor_twin.integrate.shooting import (
+    continue_forced,
+    floquet_multipliers,
+    monodromy,
+    shoot_autonomous,
+    shoot_forced,
+)
 
 # --------------------------------------------------------------------- forced linear oscillator
 # x'' + 2 ζ ω x' + ω² x = cos Φ, Φ' = s; state (x, x', Φ); p = (ω, ζ)
@@ -214,3 +221,17 @@ def test_capped_rk4_is_stable_where_fixed_steps_are_not_and_lands_on_samples():
     assert np.max(np.abs(Y[:, 0] - np.exp(-lam * t))) < 1e-3
     # ramp 1 -> 3 over the block: the phase is its exact integral at the sample times
     assert np.allclose(Y[:, 1], t + 0.5 * (2.0 / (n * dt)) * t**2, atol=1e-12)
+
+
+@njit(cache=True)
+def _capped_step(h_cap, h_max, rem):
+    return capped_step(h_cap, h_max, rem)
+
+
+def test_capped_step_takes_the_smaller_step_and_lands_on_the_sample():
+    assert _capped_step(3e-5, 2.5e-5, 1e-4) == 2.5e-5  # the accuracy step h_max
+    assert _capped_step(5e-6, 2.5e-5, 1e-4) == 5e-6  # the cap
+    assert _capped_step(3e-5, 2.5e-5, 2.5e-5 * (1.0 + 1e-10)) == 2.5e-5 * (1.0 + 1e-10)  # no sliver
+    assert _capped_step(3e-5, 2.5e-5, 2e-5) == 2e-5  # the rest of the output interval
+    assert not _capped_step(math.nan, 2.5e-5, 1e-4) > 0.0  # the caller stops
+    assert not _capped_step(-1.0, 2.5e-5, 1e-4) > 0.0

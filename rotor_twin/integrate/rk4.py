@@ -162,3 +162,17 @@ def benettin(f, jv, inputs, y, v, h, n_steps, renorm_every, k, d):  # pragma: no
     nv = np.sqrt(sum_of_squares(v))
     acc += np.log(nv)
     return acc / (n_steps * h), True, y
+
+
+@njit(inline="always")
+def rk4_step_from(f, y, k1, h, ea, em, ee, k):  # pragma: no cover
+    """:func:`rk4_step` with the first stage ``k1 = f(y, ea, k)`` given by the caller.
+
+    For kernels that evaluate ``f`` at the start of the step anyway (a step-size rule that
+    reads the derivative, a first-same-as-last reuse): the same step, one evaluation fewer.
+    """
+    hh = 0.5 * h
+    k2 = f(axpy(y, hh, k1), em, k)
+    k3 = f(axpy(y, hh, k2), em, k)
+    k4 = f(axpy(y, h, k3), ee, k)
+    return axpy(y, h / 6.0, axpy(axpy(axpy(k1, 2.0, k2), 2.0, k3), 1.0, k4))

@@ -23,8 +23,8 @@ States may contain components that are not periodic, e.g. a shaft angle Φ that 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
 
 import numpy as np
 from numba import njit
@@ -236,7 +236,7 @@ def monodromy(rhs: Callable, jac: Callable, y0: np.ndarray, p: np.ndarray, speed
 
 
 def floquet_multipliers(matrix: np.ndarray) -> np.ndarray:
-    """Eigenvalues of a monodromy matrix sorted by decreasing modulus (characteristic multipliers)."""
+    """Eigenvalues of a monodromy matrix by decreasing modulus (the characteristic multipliers)."""
     mu = np.linalg.eigvals(matrix)
     return mu[np.argsort(-np.abs(mu), kind="stable")]
 
@@ -299,29 +299,29 @@ def shoot_forced(rhs: Callable, jac: Callable, y0: np.ndarray, p: np.ndarray, sp
     Raises :class:`ShootingError` if Newton does not converge in ``max_iter`` iterations.
     """
     y_base = np.array(y0, dtype=np.float64)
-    free = _as_free(free, y_base.shape[0])
-    n = free.size
+    fi = _as_free(free, y_base.shape[0])
+    n = fi.size
 
     def evaluate(z):
         y = y_base.copy()
-        y[free] = z
+        y[fi] = z
         mono = monodromy(rhs, jac, y, p, speed, period, n_steps, t0)
-        r, scale, res = _defect(mono, y, free, scale_floor)
+        r, scale, res = _defect(mono, y, fi, scale_floor)
         return (mono, r), res
 
     def solve(st):
         mono, r = st
-        A = mono.matrix[np.ix_(free, free)] - np.eye(n)
+        A = mono.matrix[np.ix_(fi, fi)] - np.eye(n)
         try:
             return np.linalg.solve(A, -r)
         except np.linalg.LinAlgError:
             raise ShootingError("shooting: singular Newton matrix (Φ - I); a multiplier is 1 "
                                 "(fold, or an autonomous orbit: use shoot_autonomous)") from None
 
-    z, (mono, _), res, it = _newton(evaluate, solve, y_base[free].copy(), tol, max_iter)
+    z, (mono, _), res, it = _newton(evaluate, solve, y_base[fi].copy(), tol, max_iter)
     y = y_base.copy()
-    y[free] = z
-    return _orbit(y, period, speed, free, mono, res, it, False)
+    y[fi] = z
+    return _orbit(y, period, speed, fi, mono, res, it, False)
 
 
 def shoot_autonomous(rhs: Callable, jac: Callable, y0: np.ndarray, p: np.ndarray, speed: float,
@@ -339,16 +339,16 @@ def shoot_autonomous(rhs: Callable, jac: Callable, y0: np.ndarray, p: np.ndarray
     """
     y_base = np.array(y0, dtype=np.float64)
     m = y_base.shape[0]
-    free = _as_free(free, m)
-    if phase_index not in set(free.tolist()):
-        raise ValueError(f"phase_index: must be one of the free indices {free.tolist()} "
+    fi = _as_free(free, m)
+    if phase_index not in set(fi.tolist()):
+        raise ValueError(f"phase_index: must be one of the free indices {fi.tolist()} "
                          f"(got {phase_index})")
     if not period > 0:
         raise ValueError(f"period: must be > 0 (got {period})")
-    n = free.size
-    kpos = int(np.where(free == phase_index)[0][0])
+    n = fi.size
+    kpos = int(np.where(fi == phase_index)[0][0])
     others = np.delete(np.arange(n), kpos)
-    idx = free[others]
+    idx = fi[others]
     T0 = float(period)
     f_end = np.empty(m)
 
@@ -362,16 +362,16 @@ def shoot_autonomous(rhs: Callable, jac: Callable, y0: np.ndarray, p: np.ndarray
         if not T > 0:
             raise ShootingError(f"shooting: the period became non-positive (T = {T:g})")
         mono = monodromy(rhs, jac, y, p, speed, T, n_steps, t0)
-        r, scale, res = _defect(mono, y, free, scale_floor)
+        r, scale, res = _defect(mono, y, fi, scale_floor)
         return (mono, r, T), res
 
     def solve(st):
         mono, r, T = st
         rhs(t0 + T, mono.y_end, float(speed), p, f_end)
         A = np.empty((n, n))
-        Mff = mono.matrix[np.ix_(free, free)] - np.eye(n)
+        Mff = mono.matrix[np.ix_(fi, fi)] - np.eye(n)
         A[:, :n - 1] = Mff[:, others]
-        A[:, n - 1] = f_end[free] * T0
+        A[:, n - 1] = f_end[fi] * T0
         try:
             return np.linalg.solve(A, -r)
         except np.linalg.LinAlgError:
@@ -382,7 +382,7 @@ def shoot_autonomous(rhs: Callable, jac: Callable, y0: np.ndarray, p: np.ndarray
     z0[:n - 1] = y_base[idx]
     z, (mono, _, T), res, it = _newton(evaluate, solve, z0, tol, max_iter)
     y, T = unpack(z)
-    return _orbit(y, T, speed, free, mono, res, it, True)
+    return _orbit(y, T, speed, fi, mono, res, it, True)
 
 
 def continue_forced(rhs: Callable, jac: Callable, orbit: PeriodicOrbit, p: np.ndarray,

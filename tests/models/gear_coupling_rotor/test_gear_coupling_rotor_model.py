@@ -4,8 +4,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from oracles.gear_coupling_rotor import rhs_numpy
 from rotor_twin.models.base import DivergenceError
 from rotor_twin.models.gear_coupling_rotor import GearCouplingParams, GearCouplingRotor
+from rotor_twin.models.gear_coupling_rotor.stationary import linear_modes, stationary_solution
+from rotor_twin.models.gear_coupling_rotor.studies import (
+    locked_orbit,
+    locking_interval,
+    rotation_number,
+    self_excited_cycle,
+    shooting_step,
+    tongue_tip,
+)
 from rotor_twin.models.registry import model_class
 
 
@@ -35,7 +45,7 @@ def test_linear_eigenvalues_and_vectors_eq6():
     model = GearCouplingRotor()
     wR = model.params.omega_R
     for Om, modes in table.items():
-        lm = model.linear_modes(Om * wR)
+        lm = linear_modes(model.params, Om * wR)
         for k, (lam, vec) in enumerate(modes):
             got = lm.eigenvalues[k] / wR
             assert abs(got.real - lam.real) <= 5e-4 + 1e-12, (Om, k, got)
@@ -86,7 +96,7 @@ def test_parameter_errors_name_the_key():
 
 
 def test_numpy_rhs_and_analytic_jacobian_match_the_compiled_rhs():
-    from rotor_twin.models.gear_coupling_rotor import gc_rhs
+    from rotor_twin.models.gear_coupling_rotor.equations import gc_rhs
 
     m = _model(e_U=32e-6, a_x=1e-6)
     P = m.params
@@ -95,32 +105,34 @@ def test_numpy_rhs_and_analytic_jacobian_match_the_compiled_rhs():
         y = np.array([*(rng.normal(size=2) * P.e_R), *(rng.normal(size=2) * P.v_star * v_scale),
                       rng.uniform(0, 6)])
         d = np.empty(5)
-        gc_rhs(0.0, y, P.Omega, m._p, d)
-        assert np.allclose(m.rhs_numpy(0.0, y), d, rtol=1e-12, atol=0)
+        gc_rhs(0.0, y, P.Omega, m.packed(), d)
+        assert np.allclose(rhs_numpy(m.params, 0.0, y), d, rtol=1e-12, atol=0)
         J = m.jacobian(y)
         scale = np.array([P.e_R, P.e_R, P.v_star * max(v_scale, 1.0), P.v_star * max(v_scale, 1.0),
                           1.0]) * 1e-6
         for j in range(5):
             e = np.zeros(5)
             e[j] = scale[j]
-            fd = (m.rhs_numpy(0.0, y + e) - m.rhs_numpy(0.0, y - e)) / (2 * scale[j])
+            fd = ((rhs_numpy(m.params, 0.0, y + e) - rhs_numpy(m.params, 0.0, y - e))
+                  / (2 * scale[j]))
             assert np.allclose(J[:, j], fd, rtol=1e-5, atol=1e-6 * np.abs(J).max()), (v_scale, j)
 
 
 def test_stationary_solution_eq10_11_and_near_sticking_at_m_a_1():
     m = _model(e_U=0.0)
     P = m.params
-    st = m.stationary()
-    d = m.rhs_numpy(0.0, np.array([st.x0, st.y0, 0.0, 0.0, 0.0]))
+    st = stationary_solution(m.params)
+    d = rhs_numpy(m.params, 0.0, np.array([st.x0, st.y0, 0.0, 0.0, 0.0]))
     assert np.max(np.abs(d[2:4])) * P.m < 1e-9 * P.W  # eq. (9) residual
-    assert st.rho < 0.01 * P.e_R  # Fig. 5a: "(x0, y0) ≈ (0, 0) for m_a = 1, the coupling nearly sticks"
+    # Fig. 5a: "(x0, y0) ≈ (0, 0) for m_a = 1, the coupling nearly sticks"
+    assert st.rho < 0.01 * P.e_R
     # eq. (11): tan γ = k_x ρ / F_T(ρ)
     F = P.M_F / P.l2 * np.tanh(P.Omega * st.rho / P.v_star)
     assert np.tan(st.gamma) == pytest.approx(P.k_x * st.rho / F, rel=1e-10)
     # with a_x the general Newton branch must also satisfy the static equations
     m2 = _model(e_U=0.0, m_a=2.0, a_x=5e-6)
-    st2 = m2.stationary()
-    d2 = m2.rhs_numpy(0.0, np.array([st2.x0, st2.y0, 0.0, 0.0, 0.0]))
+    st2 = stationary_solution(m2.params)
+    d2 = rhs_numpy(m2.params, 0.0, np.array([st2.x0, st2.y0, 0.0, 0.0, 0.0]))
     assert np.max(np.abs(d2[2:4])) * P.m < 1e-8 * P.W
 
 
@@ -128,7 +140,7 @@ def test_fig5_stability_pattern_of_the_stationary_solution():
     """Fig. 5b (0.5 Ω_N): unstable for m_a < m_a1, a narrow stable gap, unstable up to m_a3,
     stable beyond (Remark 1: m_a > 3 stabilises). The paper's thresholds 1.05/1.28/2.93 are
     not reproduced (twin: 1.13/1.22/2.64, see the doc); the pattern is."""
-    sig = {ma: _model(e_U=0.0, m_a=ma).stationary().sigma_max for ma in
+    sig = {ma: stationary_solution(_model(e_U=0.0, m_a=ma).params).sigma_max for ma in
            (0.5, 1.0, 1.18, 1.5, 2.0, 2.5, 3.0, 4.0, 6.0)}
     assert sig[0.5] > 0 and sig[1.0] > 0
     assert sig[1.18] < 0  # inside both the paper's (1.05, 1.28) and the twin's gap
@@ -138,12 +150,12 @@ def test_fig5_stability_pattern_of_the_stationary_solution():
 
 def test_benettin_equals_sigma_max_at_a_stable_stationary_point_and_zero_on_the_cycle():
     m = _model(e_U=0.0, m_a=4.0)
-    st = m.stationary()
+    st = stationary_solution(m.params)
     y = np.array([st.x0 + 1e-8, st.y0, 0.0, 0.0, 0.0])
     lam = m.lyapunov(y, 0.0, 0.5, m.params.Omega)
     assert lam == pytest.approx(st.sigma_max, rel=0.1)
     mc = _model(e_U=0.0)
-    orb = mc.self_excited_cycle()
+    orb = self_excited_cycle(mc)
     y = orb.y0.copy()
     lam_c = mc.lyapunov(y, 0.0, 1.0, mc.params.Omega)
     rate2 = np.log(abs(orb.multipliers[1])) / orb.period  # next exponent, about -130 1/s
@@ -154,7 +166,7 @@ def test_self_excited_cycle_sect_3_2():
     """Eq. (13): forward whirl near ω_2, sub-synchronous at 0.5 Ω_N; T_rot = 4.36/ω_R."""
     m = _model(e_U=0.0)
     P = m.params
-    orb = m.self_excited_cycle()
+    orb = self_excited_cycle(m)
     wS = orb.frequency / P.omega_R
     assert round(2 * np.pi / (P.Omega / P.omega_R), 2) == 4.36  # T_rot in units 1/ω_R
     assert 1.05 < wS < 1.12  # "ω_S close to the frequency ω_2 ≈ 1.12 ω_R of the second mode"
@@ -175,10 +187,10 @@ def test_tongue_tips_eq29_remark2_and_13_16_multiplier():
     and the second multiplier of (31) over 13 cycles μ2 = 5.4e-5."""
     m = _model(e_U=0.0)
     P = m.params
-    t45 = m.tongue_tip(4, 5, (0.46 * ON, 0.47 * ON))
+    t45 = tongue_tip(m, 4, 5, (0.46 * ON, 0.47 * ON))
     assert round(t45.Omega0 / ON, 4) == 0.4656
     assert t45.omega0 == pytest.approx(0.8 * t45.Omega0, rel=1e-9)
-    t1316 = m.tongue_tip(13, 16, (0.455 * ON, 0.46 * ON))
+    t1316 = tongue_tip(m, 13, 16, (0.455 * ON, 0.46 * ON))
     assert round(t1316.Omega0 / ON, 3) == 0.458
     assert round(t1316.omega0 / P.omega_R, 3) == 1.072
     mu13 = np.abs(t1316.orbit.multipliers) ** 13
@@ -190,7 +202,7 @@ def test_locking_interval_4_5_sect_4_2():
     """Eq. (21): L(4,5) = 0.4698 < Ω/Ω_N < 0.471..., max|μ| -> 1 at both borders (Fig. 10),
     the tip Ω0 = 0.4656 Ω_N lies well outside (Remark 2). e_U = 2 e_UN, m_a = 1."""
     m = _model(e_U=32e-6, Omega=0.47 * ON)
-    L = m.locking_interval(4, 5, m.params.Omega, step=1e-4 * ON, min_step=1e-7 * ON)
+    L = locking_interval(m, 4, 5, m.params.Omega, step=1e-4 * ON, min_step=1e-7 * ON)
     assert round(L.lower / ON, 4) == 0.4698
     assert 0.4710 <= L.upper / ON < 0.4720
     assert L.lower_step < 1e-7 * ON and L.upper_step < 1e-7 * ON
@@ -202,7 +214,7 @@ def test_locking_interval_4_5_sect_4_2():
 
 # ------------------------------------------------------------------ scenarios and their regimes
 
-CONFIG = __import__("pathlib").Path(__file__).resolve().parents[1] / "config"
+CONFIG = __import__("pathlib").Path(__file__).resolve().parents[3] / "config"
 
 
 def _settled(name: str):
@@ -232,7 +244,7 @@ def test_scenario_limit_cycle_is_periodic_at_omega_S():
     f = -vy[i] / (vy[i + 1] - vy[i])
     tc = b.t[i] + f * 1e-4
     xc = x[i] + f * (x[i + 1] - x[i])
-    orb = m.self_excited_cycle(s)
+    orb = self_excited_cycle(m, s)
     # the section points coincide (period 1); the spread ~1e-3 e_R is the linear interpolation
     # between 10 kHz samples, a cycle still settling would spread by > 0.01 e_R
     assert np.ptp(xc) < 5e-3 * P.e_R
@@ -241,18 +253,17 @@ def test_scenario_limit_cycle_is_periodic_at_omega_S():
 
 
 def test_scenario_lock_4_5_is_5_periodic_stroboscopically():
-    from rotor_twin.models.gear_coupling_rotor import rotation_number
-
     sc, m, state, s, t = _settled("gear_coupling_lock_4_5")
     eR = m.params.e_R
-    assert m.params.e_U == pytest.approx(2 * m.params.e_UN) and s == pytest.approx(0.47 * ON, rel=1e-6)
-    pts = m.simulate_strobe(state, s, 200)[100:]
+    assert m.params.e_U == pytest.approx(2 * m.params.e_UN)
+    assert s == pytest.approx(0.47 * ON, rel=1e-6)
+    pts = m.stroboscopic(state, s, 200, per_rev=64, align=True)[100:]
     d5 = np.linalg.norm(pts[5:, :2] - pts[:-5, :2], axis=1) / eR
     d1 = np.linalg.norm(pts[1:, :2] - pts[:-1, :2], axis=1) / eR
     assert d5.max() < 1e-4 and d1.min() > 0.5  # period 5 revolutions, not 1
     assert rotation_number(pts, weighted=False) == pytest.approx(0.8, abs=1e-3)
     # the attracting orbit is the shooting solution with the same multipliers as Sect. 4.2
-    orb = m.locked_orbit(5, s, guess=pts[-1])
+    orb = locked_orbit(m, 5, s, guess=pts[-1])
     assert np.linalg.norm(orb.y0[:2] - pts[-1, :2]) / eR < 1e-4
     assert orb.max_multiplier == pytest.approx(0.872, abs=2e-3)
     # Benettin on the locked orbit = the Floquet rate ln max|μ| / (5 T_rot) (about -4.2 1/s)
@@ -261,14 +272,12 @@ def test_scenario_lock_4_5_is_5_periodic_stroboscopically():
 
 
 def test_scenario_torus_is_quasi_periodic_with_the_sect_4_1_rotation_number():
-    from rotor_twin.models.gear_coupling_rotor import rotation_number
-
     sc, m, state, s, t = _settled("gear_coupling_torus")
     eR = m.params.e_R
     assert s == pytest.approx(0.73 * ON, rel=1e-6)
     assert round(2 * np.pi / (s / m.params.omega_R), 2) == 2.99  # T_rot = 2.99 T_R (units 1/ω_R)
     assert t * s / (2 * np.pi) >= 150  # settle time ≥ t_E = 150 T_rot, as in the paper
-    pts = m.simulate_strobe(state, s, 1200)
+    pts = m.stroboscopic(state, s, 1200, per_rev=64, align=True)
     rho = rotation_number(pts)
     assert rho == pytest.approx(563 / 1058, rel=1e-5)  # closes after 1058 rev. with 563 cycles
     assert round(109 * rho) == 58  # "during the 109 rotor revolutions ... 58 times"
@@ -294,8 +303,6 @@ def test_default_scenario_is_the_torus_demo():
 def test_step_halving_advance_and_torus_rotation_number():
     """Halving h_max and h_cap changes a 0.2 s trajectory from the initial state by < 1e-4 e_R
     (limit cycle) and the torus rotation number by < 1e-6."""
-    from rotor_twin.models.gear_coupling_rotor import rotation_number
-
     ys = []
     for hm, c in ((2.5e-5, 2.0), (1.25e-5, 1.0)):
         m = _model(e_U=0.0, h_max=hm, h_cap=c)
@@ -306,8 +313,9 @@ def test_step_halving_advance_and_torus_rotation_number():
     for hm, c in ((2.5e-5, 2.0), (1.25e-5, 1.0)):
         m = _model(e_U=32e-6, Omega=0.73 * ON, h_max=hm, h_cap=c)
         st = m.initial_state()
-        m.simulate_strobe(st, m.params.Omega, 150)
-        rhos.append(rotation_number(m.simulate_strobe(st, m.params.Omega, 600)))
+        m.stroboscopic(st, m.params.Omega, 150, per_rev=64, align=True)
+        rhos.append(rotation_number(m.stroboscopic(st, m.params.Omega, 600, per_rev=64,
+                                                         align=True)))
     assert abs(rhos[0] - rhos[1]) < 1e-6
 
 
@@ -315,13 +323,13 @@ def test_step_halving_shooting_cycle_and_locked_orbit():
     """Halving the shooting step changes ω_S by < 1e-8 (relative) and the 4:5 orbit's
     multipliers by < 1e-5."""
     m = _model(e_U=0.0)
-    o1 = m.self_excited_cycle()
+    o1 = self_excited_cycle(m)
     m2 = _model(e_U=0.0, h_cap=1.0)
-    o2 = m2.self_excited_cycle(guess=o1)
+    o2 = self_excited_cycle(m2, guess=o1)
     assert o2.frequency == pytest.approx(o1.frequency, rel=1e-8)
     ml = _model(e_U=32e-6, Omega=0.47 * ON)
-    a = ml.locked_orbit(5)
-    b = ml.locked_orbit(5, guess=a.y0, h=0.5 * ml.shooting_step())
+    a = locked_orbit(ml, 5)
+    b = locked_orbit(ml, 5, guess=a.y0, h=0.5 * shooting_step(ml))
     assert abs(a.max_multiplier - b.max_multiplier) < 1e-5
     assert np.linalg.norm(a.y0[:2] - b.y0[:2]) < 1e-5 * ml.params.e_R
 

@@ -1,10 +1,11 @@
-"""The gear-coupling Benettin kernel (gear_coupling_kernel.gc_benettin) against the shared one.
+"""The gear-coupling Benettin kernel (gear_coupling_rotor.kernel.gc_benettin) against the oracle.
 
 ``GearCouplingRotor.lyapunov`` (Brommundt 2004, eq. (1) and its tangent dynamics) runs its own
 Benettin kernel: state, tangent vector and RK4 stages in registers, J·v written from the
-formulas of ``gc_jac``, and one pass that returns the log-growth at the discard point and at the
-end. It replaced the shared ``rk4.benettin(gc_rhs, gc_jac, ...)`` run twice (the discard span
-from a copy of the state, then the whole span). The old path is rebuilt here (``_old_lyapunov``,
+formulas of the Jacobian, and one pass that returns the log-growth at the discard point and at
+the end. It must reproduce the array-form ``benettin(gc_rhs, gc_jac, ...)`` of the oracles (on
+the independent array form of eq. (1)) run twice (the discard span from a copy of the state,
+then the whole span). The old path is rebuilt here (``_old_lyapunov``,
 the formula of the method before the change) and both must give the same exponent and the same
 advanced state to round-off, on the quasi-periodic torus, on the 4:5 locked orbit (which touches
 sticking every cycle) and on the growing transient from the unstable stationary point of the
@@ -21,13 +22,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from oracles.gear_coupling_rotor import gc_jac, gc_rhs
 from oracles.rk4 import benettin
 from rotor_twin.config import load_scenario
 from rotor_twin.models.base import DivergenceError
-from rotor_twin.models.gear_coupling_kernel import gc_benettin
-from rotor_twin.models.gear_coupling_rotor import GearCouplingRotor, gc_jac, gc_rhs
+from rotor_twin.models.gear_coupling_rotor import GearCouplingRotor
+from rotor_twin.models.gear_coupling_rotor.kernel import gc_benettin
 
-CONFIG = Path(__file__).resolve().parents[1] / "config"
+CONFIG = Path(__file__).resolve().parents[3] / "config"
 RTOL = 1e-9  # round-off (the kernels are in fact bit-identical on x86-64)
 
 
@@ -52,12 +54,13 @@ def _old_lyapunov(model: GearCouplingRotor, state: np.ndarray, t0: float, durati
     s = float(speed)
     v0 = np.array([1.0, 1.0, max(s, 1.0), max(s, 1.0), 0.0])
     y = np.array(state, dtype=np.float64)
+    p = model.packed()
     lam1 = 0.0
     if n1 > 0:
-        lam1, ok1 = benettin(gc_rhs, gc_jac, y.copy(), float(t0), h, n1, 20, model._p, s, v0)
+        lam1, ok1 = benettin(gc_rhs, gc_jac, y.copy(), float(t0), h, n1, 20, p, s, v0)
         if not ok1:
             raise DivergenceError(model.name, t0, "tangent dynamics diverged")
-    lam, ok = benettin(gc_rhs, gc_jac, y, float(t0), h, n, 20, model._p, s, v0)
+    lam, ok = benettin(gc_rhs, gc_jac, y, float(t0), h, n, 20, p, s, v0)
     if not ok or not np.all(np.isfinite(y)):
         raise DivergenceError(model.name, t0 + duration, "tangent dynamics diverged")
     state[:] = y
@@ -101,17 +104,18 @@ def test_kernel_on_the_friction_gain_branches(z, n_steps, n1, every):
     y[2] = -s * y[1] + z * P.v_star * math.cos(a)  # w = (x' + Ω y, y' - Ω x) = z v* (cos a, sin a)
     y[3] = s * y[0] + z * P.v_star * math.sin(a)
     h = model.h_stiff
+    p = model.packed()
     v0 = np.array([0.3, -1.0, 0.5 * s, 2.0 * s, 0.25])  # non-zero Φ-component: J_24, J_34 count
     yk = y.copy()
-    acc1, acc, fail = gc_benettin(yk, h, n_steps, n1, every, model._p, s, v0)
+    acc1, acc, fail = gc_benettin(yk, h, n_steps, n1, every, p, s, v0)
     assert fail == -1
     yg = y.copy()
-    lam, ok = benettin(gc_rhs, gc_jac, yg, 0.0, h, n_steps, every, model._p, s, v0)
+    lam, ok = benettin(gc_rhs, gc_jac, yg, 0.0, h, n_steps, every, p, s, v0)
     assert ok
     assert abs(acc / (n_steps * h) - lam) <= RTOL * abs(lam)
     assert _rel(yg, yk) < RTOL
     if n1 > 0:
-        lam1, ok1 = benettin(gc_rhs, gc_jac, y.copy(), 0.0, h, n1, every, model._p, s, v0)
+        lam1, ok1 = benettin(gc_rhs, gc_jac, y.copy(), 0.0, h, n1, every, p, s, v0)
         assert ok1
         assert abs(acc1 / (n1 * h) - lam1) <= RTOL * abs(lam1)
     else:
@@ -132,6 +136,6 @@ def test_diverging_tangent_dynamics_raise_and_leave_the_state():
     # the kernel reports the renormalisation at which |v| stopped being finite
     bad = y0.copy()
     bad[3] = math.inf
-    _, _, fail = gc_benettin(bad, model.h_stiff, 100, 20, 20, model._p, s,
+    _, _, fail = gc_benettin(bad, model.h_stiff, 100, 20, 20, model.packed(), s,
                              np.array([1.0, 1.0, s, s, 0.0]))
     assert fail == 20

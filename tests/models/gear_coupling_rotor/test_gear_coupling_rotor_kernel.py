@@ -1,7 +1,8 @@
-"""The gear-coupling block kernel (gear_coupling_kernel.gc_rk4_block) against the shared kernels.
+"""The gear-coupling block kernel (gear_coupling_rotor.kernel.gc_rk4_block) against the oracles.
 
-``GearCouplingRotor.advance`` integrates Brommundt (2004) eq. (1) with its own RK4 kernel (state
-and stages in registers). It must reproduce the generic path it replaced,
+``GearCouplingRotor.advance`` integrates Brommundt (2004) eq. (1) with its compiled RK4 kernel
+(state and stages in registers, built on the scalar equations and the shared RK4 step). It must
+reproduce the generic array path on the independent array form of eq. (1) (``oracles``),
 ``rk4_block_capped(gc_rhs, gc_out, gc_hcap, ...)``, to round-off: the same capped step sequence
 (step count) and the same 13 output channels, from the same settled state; its fixed-step mode
 (used by ``benchmarks/bench_c_rk4.py``) must reproduce ``rk4_block(gc_rhs, gc_out, ...)``; and a
@@ -15,21 +16,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from oracles.gear_coupling_rotor import gc_hcap, gc_out, gc_rhs
 from oracles.rk4 import rk4_block
+from oracles.rk4_capped import rk4_block_capped
 from rotor_twin.config import load_scenario
-from rotor_twin.integrate.rk4_capped import rk4_block_capped
 from rotor_twin.models.base import DivergenceError
-from rotor_twin.models.gear_coupling_kernel import gc_rk4_block
-from rotor_twin.models.gear_coupling_rotor import (
-    N_OUT,
-    GearCouplingParams,
-    GearCouplingRotor,
-    gc_hcap,
-    gc_out,
-    gc_rhs,
-)
+from rotor_twin.models.gear_coupling_rotor import GearCouplingParams, GearCouplingRotor
+from rotor_twin.models.gear_coupling_rotor.equations import N_OUT
+from rotor_twin.models.gear_coupling_rotor.kernel import gc_rk4_block
 
-CONFIG = Path(__file__).resolve().parents[1] / "config"
+CONFIG = Path(__file__).resolve().parents[3] / "config"
 RTOL = 1e-9  # round-off: max |a - b| / max|a| per channel (the kernels are in fact bit-identical)
 
 
@@ -47,14 +43,14 @@ def _settled(name: str, blocks: int = 10):
 def _old_capped(model, y, dt, n, s0, s1, bound=1e12):
     Y = np.full((n, N_OUT), np.nan)
     good, steps = rk4_block_capped(gc_rhs, gc_out, gc_hcap, y, 0.0, dt, n, model.params.h_max,
-                                   model._p, s0, s1, Y, bound)
+                                   model.packed(), s0, s1, Y, bound)
     return good, steps, Y
 
 
 def _new(model, y, dt, n, s0, s1, capped=True, h=None, bound=1e12):
     Y = np.full((n, N_OUT), np.nan)
     good, steps = gc_rk4_block(y, 0.0, dt, n, model.params.h_max if h is None else h,
-                               model._p, s0, s1, Y, bound, capped)
+                               model.packed(), s0, s1, Y, bound, capped)
     return good, steps, Y
 
 
@@ -113,7 +109,7 @@ def test_fixed_step_mode_reproduces_rk4_block(ramp: float) -> None:
     n, dt = 1000, 1e-4
     Ya = np.full((n, N_OUT), np.nan)
     ya = y0.copy()
-    ga = rk4_block(gc_rhs, gc_out, ya, 0.0, dt, n, 4, model._p, s, ramp * s, Ya, 1e12)
+    ga = rk4_block(gc_rhs, gc_out, ya, 0.0, dt, n, 4, model.packed(), s, ramp * s, Ya, 1e12)
     yb = y0.copy()
     gb, steps, Yb = _new(model, yb, dt, n, s, ramp * s, capped=False, h=dt / 4)
     assert ga == gb == n
@@ -129,7 +125,7 @@ def test_blow_up_stops_at_the_same_sample_in_both_kernels() -> None:
     h = 5e-3  # fixed step far beyond RK4's stability limit: the state blows up
     n = 200
     Ya = np.full((n, N_OUT), np.nan)
-    ga = rk4_block(gc_rhs, gc_out, y0.copy(), 0.0, h, n, 1, model._p, s, s, Ya, 1e12)
+    ga = rk4_block(gc_rhs, gc_out, y0.copy(), 0.0, h, n, 1, model.packed(), s, s, Ya, 1e12)
     gb, _, Yb = _new(model, y0.copy(), h, n, s, s, capped=False, h=h)
     assert 0 < ga < n and gb == ga
     assert np.array_equal(Ya[:ga], Yb[:gb])
