@@ -19,6 +19,7 @@ from fractions import Fraction
 from typing import Any
 
 import numpy as np
+from numba import njit
 from numpy.lib.stride_tricks import sliding_window_view
 from scipy import fft as sfft
 from scipy.interpolate import CubicSpline
@@ -94,18 +95,69 @@ def shaft_speed(t: Sequence[float] | np.ndarray, angle: Sequence[float] | np.nda
     th = np.asarray(angle, dtype=float)
     require(t.ndim == 1 and t.shape == th.shape, "t and angle must be 1-D arrays of equal length")
     require(t.size >= 2, "need at least 2 samples of the angle channel")
-    require(np.all(np.diff(t) > 0), "t must be strictly increasing")
-    require(np.all(np.isfinite(th)), "angle contains NaN or inf (it must be unwrapped, in rad)")
     sign = 1.0 if th[-1] >= th[0] else -1.0
-    ths = sign * th
-    require(np.all(np.diff(ths) >= 0), "angle must be unwrapped and monotonic (np.unwrap it)")
+    increasing, finite, monotonic, tc = _revolution_crossings(t, th, sign)
+    require(increasing, "t must be strictly increasing")
+    require(finite, "angle contains NaN or inf (it must be unwrapped, in rad)")
+    require(monotonic, "angle must be unwrapped and monotonic (np.unwrap it)")
     duration = t[-1] - t[0]
-    n_rev = (ths[-1] - ths[0]) / TWO_PI
+    n_rev = (sign * th[-1] - sign * th[0]) / TWO_PI
     mean = n_rev / duration
-    levels = ths[0] + TWO_PI * np.arange(0, np.floor(n_rev) + 1)
-    keep = np.concatenate(([True], np.diff(ths) > 0))
-    tc = np.interp(levels, ths[keep], t[keep])
     return _speed_from_crossings(tc, mean, n_rev, duration)
+
+
+@njit(cache=True)
+def _revolution_crossings(t, th, sign):  # pragma: no cover
+    """The checks and the whole-revolution crossings of :func:`shaft_speed`, compiled.
+
+    Returns (t strictly increasing, angle finite, ``x = sign * angle`` non-decreasing, the
+    times at which x reaches ``x[0] + 2 pi k``, k = 0 .. floor(n_rev)). The checks are
+    branch-free passes; each crossing is found by bisection and interpolated on the segment
+    from the first sample of its run of equal angles to the next: the numbers of
+    ``np.interp(levels, x[keep], t[keep])`` (``keep``: samples above their predecessor) bit
+    for bit, without its temporaries (tests/analysis/test_analysis_speed_paths.py).
+    """
+    n = t.size
+    empty = np.empty(0)
+    bad = 0
+    for i in range(n - 1):
+        bad += 1 - (t[i + 1] - t[i] > 0.0)
+    if bad:
+        return False, False, False, empty
+    for i in range(n):
+        bad += 1 - (abs(th[i]) < np.inf)
+    if bad:
+        return True, False, False, empty
+    for i in range(n - 1):
+        bad += 1 - (sign * th[i + 1] - sign * th[i] >= 0.0)
+    if bad:
+        return True, True, False, empty
+    x0 = sign * th[0]
+    x_last = sign * th[n - 1]
+    m = int(math.floor((x_last - x0) / TWO_PI)) + 1
+    tc = np.empty(m)
+    for k in range(m):
+        level = x0 + TWO_PI * float(k)
+        if level >= x_last:       # the last kept sample (np.interp's right end)
+            j = n - 1
+            while j > 0 and sign * th[j - 1] == x_last:
+                j -= 1
+            tc[k] = t[j]
+            continue
+        lo = 0
+        hi = n - 1                # x[lo] <= level < x[hi]
+        while hi - lo > 1:
+            mid = (lo + hi) >> 1
+            if sign * th[mid] <= level:
+                lo = mid
+            else:
+                hi = mid
+        a = lo
+        xa = sign * th[a]
+        while a > 0 and sign * th[a - 1] == xa:
+            a -= 1
+        tc[k] = (t[hi] - t[a]) / (sign * th[hi] - xa) * (level - xa) + t[a]
+    return True, True, True, tc
 
 
 def shaft_speed_from_pulses(pulse_times: Sequence[float] | np.ndarray) -> ShaftSpeed:
@@ -140,10 +192,10 @@ def estimate_shaft_speed(t: Sequence[float] | np.ndarray, *,
         return None
     if angle is not None:
         th = np.asarray(angle, dtype=float)
-        if th.shape == tt.shape and bool(np.isfinite(th).all()):
+        if th.shape == tt.shape:
             try:
                 s: ShaftSpeed | None = shaft_speed(tt, th)
-            except AnalysisError:   # not unwrapped, not monotonic: try the others
+            except AnalysisError:   # not finite, not unwrapped, not monotonic: the others
                 s = None
             if s is not None and s.mean_hz > 0:
                 return s

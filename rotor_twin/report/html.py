@@ -31,7 +31,7 @@ from rotor_twin import __version__
 from rotor_twin.offline import analyze_bag
 from rotor_twin.report import figures as F
 from rotor_twin.report.data import BagData, load_bag
-from rotor_twin.report.panels import PeakLabel, _Build, build_figures
+from rotor_twin.report.panels import Panels, PeakLabel, build_figures
 from rotor_twin.report.style import png_bytes
 from rotor_twin_msgs_py.diagnostics import LEVEL_NAMES
 
@@ -135,7 +135,7 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
-def _page(header: dict[str, Any], b: _Build, pngs: dict[str, bytes], data: BagData,
+def _page(header: dict[str, Any], b: Panels, pngs: dict[str, bytes], data: BagData,
           analysis: Any, notes: list[str]) -> str:
     h = header
     e = _html.escape

@@ -22,8 +22,8 @@ from rotor_twin.report import figures as F
 from rotor_twin.report.data import BagData
 from rotor_twin_msgs_py.diagnostics import ERROR, LEVEL_NAMES, WARN
 
-__all__ = ["MAX_SECTION_POINTS", "PeakLabel", "build_figures", "flag_bands", "keyphasor_times",
-           "label_peaks", "pretty_combination"]
+__all__ = ["MAX_SECTION_POINTS", "Panels", "PeakLabel", "build_figures", "flag_bands",
+           "keyphasor_times", "label_peaks", "pretty_combination"]
 
 #: newest section points drawn and classified
 MAX_SECTION_POINTS = 5000
@@ -191,7 +191,9 @@ def _status_series(updates: list[Any]) -> dict[str, Any]:
 
 
 @dataclass
-class _Build:
+class Panels:
+    """The report's figures (not yet drawn to PNG), their captions and what they labelled."""
+
     figures: dict[str, Any] = field(default_factory=dict)
     missing: dict[str, str] = field(default_factory=dict)
     captions: dict[str, str] = field(default_factory=dict)
@@ -216,9 +218,9 @@ def _window_slice(data: BagData, window: float) -> slice:
 
 
 def build_figures(data: BagData, analysis: Any, *, window: float | None = None,
-                  ramp_threshold: float = 0.03, max_peaks: int = 12) -> _Build:
+                  ramp_threshold: float = 0.03, max_peaks: int = 12) -> Panels:
     """Make every figure of the report (no file is written); see the module docstring."""
-    b = _Build()
+    b = Panels()
     info = data.scenario or (analysis.scenario if analysis is not None else {}) or {}
     updates = list(analysis.updates) if analysis is not None else []
     plan = data.plan
@@ -396,7 +398,7 @@ def _gapped(data: BagData, v: np.ndarray) -> np.ndarray:
     return np.concatenate(parts[:-1])
 
 
-def _waterfall(b: _Build, data: BagData, info: dict[str, Any], threshold: float) -> None:
+def _waterfall(b: Panels, data: BagData, info: dict[str, Any], threshold: float) -> None:
     seg = data.tail_segment()
     t = data.t[seg]
     kt, _ = keyphasor_times(data, seg)
@@ -455,7 +457,7 @@ def _waterfall(b: _Build, data: BagData, info: dict[str, Any], threshold: float)
                                + ("; dashed: natural frequencies" if nat else ""))
 
 
-def _poincare(b: _Build, data: BagData, updates: list[Any]) -> None:
+def _poincare(b: Panels, data: BagData, updates: list[Any]) -> None:
     """Stroboscopic section at the keyphasor when the motion is forced at the shaft speed,
     else (autonomous motion, or no keyphasor) upward crossings of y = mean, as the pipeline."""
     seg = data.tail_segment()

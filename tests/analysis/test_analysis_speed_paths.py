@@ -24,6 +24,7 @@ from oracles.analysis import (
     label_combinations_reference,
     reference_scale_exact,
     ring_buffer_last_reference,
+    shaft_speed_numpy,
     welch_reference,
 )
 from rotor_twin.analysis import (
@@ -286,6 +287,47 @@ def test_label_combinations_on_spectral_peaks(kind):
     for kw in ({}, {"max_order": 6, "tolerance_bins": 0.2}):
         assert repr(CB.label_combinations(peaks, bases, **kw)) == \
             repr(label_combinations_reference(peaks, bases, **kw))
+
+
+# --------------------------------------------------------------------------------------
+# shaft speed: one compiled pass for the checks and the revolution crossings
+# --------------------------------------------------------------------------------------
+def _angles() -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    rng = np.random.default_rng(11)
+    t = np.arange(1, 40_001) / 10_000.0
+    steady = 2 * np.pi * 37.3 * t + 0.02 * np.sin(2 * np.pi * 3.1 * t)
+    ramp = 2 * np.pi * (20.0 * t + 15.0 * t ** 2)
+    held = np.repeat(steady[::4], 4)               # an encoder that updates every 4th sample
+    jitter = np.sort(steady + 1e-4 * rng.standard_normal(t.size))
+    exact = 2 * np.pi * np.arange(t.size) / 100.0  # samples on the whole revolutions
+    return {"steady": (t, steady), "ramp": (t, ramp), "backward": (t, -ramp),
+            "held": (t, held), "jitter": (t, jitter), "exact": (t, exact),
+            "offset": (t, steady + 1e5), "short": (t[:3], steady[:3]),
+            "strided": (np.column_stack([t, steady])[:, 0], np.column_stack([t, steady])[:, 1])}
+
+
+@pytest.mark.parametrize("kind", ["steady", "ramp", "backward", "held", "jitter", "exact",
+                                  "offset", "short", "strided"])
+def test_shaft_speed_equals_the_numpy_crossings(kind):
+    from rotor_twin.analysis import shaft_speed
+    t, th = _angles()[kind]
+    new, ref = shaft_speed(t, th), shaft_speed_numpy(t, th)
+    assert dataclasses.astuple(new) == dataclasses.astuple(ref)   # bit for bit
+    if kind not in ("short",):
+        assert new.n_revolutions > 10
+
+
+def test_shaft_speed_checks_in_their_order():
+    from rotor_twin.analysis import AnalysisInputError, shaft_speed
+    t, th = _angles()["steady"]
+    bad_t, bad_th, back = t.copy(), th.copy(), th.copy()
+    bad_t[5] = bad_t[4]
+    bad_th[7] = np.nan
+    back[9] = back[8] - 1e-3
+    for args, msg in (((bad_t, bad_th), "strictly increasing"), ((t, bad_th), "NaN or inf"),
+                      ((t, back), "monotonic")):
+        with pytest.raises(AnalysisInputError, match=msg):
+            shaft_speed(*args)
 
 
 # --------------------------------------------------------------------------------------

@@ -28,6 +28,7 @@ from rotor_twin.analysis.combinations import (
     _labels_result,
     _line_label,
 )
+from rotor_twin.analysis.orders import TWO_PI, ShaftSpeed, _speed_from_crossings
 from rotor_twin.analysis.spectrum import (
     _KERNEL_N_REF,
     SpectralPeaks,
@@ -38,10 +39,28 @@ from rotor_twin.analysis.spectrum import (
 )
 from rotor_twin.analysis.window import RingBuffer, WindowData
 
-__all__ = ["welch_reference", "kernel_dtft", "group_spread_sequential", "kc_reference",
-           "label_combinations_reference",
-           "divergence_sums_reference", "ring_buffer_last_reference", "theiler_nearest_knn",
-           "theiler_nearest_brute_force", "reference_scale_exact"]
+__all__ = ["shaft_speed_numpy", "welch_reference", "kernel_dtft", "group_spread_sequential",
+           "kc_reference", "label_combinations_reference", "divergence_sums_reference",
+           "ring_buffer_last_reference", "theiler_nearest_knn", "theiler_nearest_brute_force",
+           "reference_scale_exact"]
+
+
+# ------------------------------------------------------------------------------- orders
+def shaft_speed_numpy(t: np.ndarray, th: np.ndarray) -> ShaftSpeed:
+    """The original numpy ``orders.shaft_speed`` (checked inputs: t increasing, angle finite
+    and monotonic): the revolution crossings by ``np.interp`` on the strictly increasing
+    samples."""
+    t = np.asarray(t, dtype=float)
+    th = np.asarray(th, dtype=float)
+    sign = 1.0 if th[-1] >= th[0] else -1.0
+    ths = sign * th
+    duration = t[-1] - t[0]
+    n_rev = (ths[-1] - ths[0]) / TWO_PI
+    mean = n_rev / duration
+    levels = ths[0] + TWO_PI * np.arange(0, np.floor(n_rev) + 1)
+    keep = np.concatenate(([True], np.diff(ths) > 0))
+    tc = np.interp(levels, ths[keep], t[keep])
+    return _speed_from_crossings(tc, mean, n_rev, duration)
 
 
 # ------------------------------------------------------------------------------- spectrum
