@@ -479,17 +479,21 @@ def tangent_advance(f, jvp, y, v, h, s, mode, ctx, aux0, pos, vel, lo, hi):  # p
             th, j, lev, sgn = earliest_exit(y, yn, rem, pos, vel, lo, hi, mode)
         else:
             th, j, lev, sgn = -1.0, -1, 0.0, 0.0
-        if th < 0.0 or events >= MAX_EVENTS_PER_STEP:
-            y, v = rkb5_tangent_step(f, jvp, y, v, rem, s, mode, ctx, aux0)
+        last = th < 0.0 or events >= MAX_EVENTS_PER_STEP
+        if last:
+            hs = rem  # no crossing left: the rest of the step
+        else:
+            events += 1
+            if th * rem <= 1e-13 * h:
+                mode = switch(mode, j, sgn)
+                continue
+            th, _ = _newton_edge(f, y, th, rem, tc, ramp, mode, ctx, aux0, j, lev, pos, vel)
+            hs = th * rem  # onto the edge
+        y, v = rkb5_tangent_step(f, jvp, y, v, hs, s, mode, ctx, aux0)  # one call site: code size
+        if last:
             if events >= MAX_EVENTS_PER_STEP:
                 mode = regions(y, pos, lo, hi)
             break
-        events += 1
-        if th * rem <= 1e-13 * h:
-            mode = switch(mode, j, sgn)
-            continue
-        th, _ = _newton_edge(f, y, th, rem, tc, ramp, mode, ctx, aux0, j, lev, pos, vel)
-        y, v = rkb5_tangent_step(f, jvp, y, v, th * rem, s, mode, ctx, aux0)
         mode = switch(mode, j, sgn)
         dt_done = th * rem
         tc += dt_done
@@ -500,17 +504,19 @@ def tangent_advance(f, jvp, y, v, h, s, mode, ctx, aux0, pos, vel, lo, hi):  # p
 
 
 @njit(inline="always")
-def rkb5_event_benettin(f, jvp, y, v0, pos, vel, lo, hi, h, n_steps, renorm_every, s, ctx,
-                        aux0, bound):  # pragma: no cover
+def rkb5_event_benettin(advance, y, v0, mode, data, h, n_steps, renorm_every,
+                        bound):  # pragma: no cover
     """Largest Lyapunov exponent (Benettin) of a piecewise-smooth continuous field, RKB5 + events.
 
-    State ``y`` and one tangent vector (``v0``, normalised first) are advanced together with the
-    same RKB5 stages (the tangent is the exact derivative of the discrete step map inside each
-    piece) over ``n_steps`` steps ``h`` at constant speed ``s``; edges are located as in
-    :func:`finish_step` and the tangent crosses them unchanged (identity saltation for a
-    continuous field). ``v`` is renormalised every ``renorm_every`` steps and ``log |v|``
-    accumulated. Returns ``(lambda, ok, end state)``, lambda in 1/(time unit of ``f``); ``ok``
-    is False if the state or tangent stopped being finite or the state left ``|y| <= bound``.
+    State ``y`` and one tangent vector (``v0``, normalised first) are advanced together over
+    ``n_steps`` steps ``h`` by ``advance(y, v, h, mode, data) -> (y, v, mode, events)``: the
+    model's :func:`tangent_advance` (the same RKB5 stages for both, the tangent the exact
+    derivative of the discrete step map inside each piece; edges located, the tangent crossing
+    them unchanged: identity saltation for a continuous field), compiled once as a function of
+    its own. ``mode`` is the starting piece, ``data`` the model's constant data. ``v`` is
+    renormalised every ``renorm_every`` steps and ``log |v|`` accumulated. Returns
+    ``(lambda, ok, end state)``, lambda in 1/(time unit of the field); ``ok`` is False if the
+    state or tangent stopped being finite or the state left ``|y| <= bound``.
     """
     nv = 0.0
     for q in range(len(v0)):
@@ -519,10 +525,9 @@ def rkb5_event_benettin(f, jvp, y, v0, pos, vel, lo, hi, h, n_steps, renorm_ever
     v = v0
     for q in range(len(v0)):
         v = tuple_setitem(v, q, v0[q] / nv)
-    mode = regions(y, pos, lo, hi)
     acc = 0.0
     for i in range(n_steps):
-        y, v, mode, _ = tangent_advance(f, jvp, y, v, h, s, mode, ctx, aux0, pos, vel, lo, hi)
+        y, v, mode, _ = advance(y, v, h, mode, data)
         if (i + 1) % renorm_every == 0 or i == n_steps - 1:
             nv = 0.0
             for q in range(len(v)):

@@ -26,6 +26,7 @@ from rotor_twin.integrate.events import (
     regions,
     rkb5_event_benettin,
     rkb5_step,
+    tangent_advance,
 )
 from rotor_twin.integrate.ramp import ramp_speed
 from rotor_twin.models.gear_pair.equations import (
@@ -189,6 +190,14 @@ def strobe_states(y, p, dt, n_per, substeps, omega, n_periods, P, exact_phase,
 
 
 @njit(cache=True, nogil=True)
+def _tangent_advance(y, v, h, mode, data):  # pragma: no cover
+    """One Benettin step of state and tangent (``events.tangent_advance``, compiled once)."""
+    s, c, fo, lo, hi = data
+    return tangent_advance(_stage_sin, _tangent, y, v, h, s, mode, (c, fo), _AUX0, POS, VEL, lo,
+                           hi)
+
+
+@njit(cache=True, nogil=True)
 def lyapunov_exponent(y, p, omega, h, n_steps, renorm_every, v0):  # pragma: no cover
     """Benettin's largest exponent [1/t] over ``n_steps`` RKB5 steps ``h`` at constant ω.
 
@@ -200,8 +209,8 @@ def lyapunov_exponent(y, p, omega, h, n_steps, renorm_every, v0):  # pragma: no 
     hi = (p[BD], p[BP], p[BR])
     st = (y[0], y[1], y[2], y[3], y[4], y[5], y[6])
     vt = (v0[0], v0[1], v0[2], v0[3], v0[4], v0[5], v0[6])
-    lam, ok, st = rkb5_event_benettin(_stage_sin, _tangent, st, vt, POS, VEL, lo, hi, h, n_steps,
-                                      renorm_every, omega, (c, fo), _AUX0, BOUND)
+    lam, ok, st = rkb5_event_benettin(_tangent_advance, st, vt, regions(st, POS, lo, hi),
+                                      (omega, c, fo, lo, hi), h, n_steps, renorm_every, BOUND)
     for q in range(7):
         y[q] = st[q]
     return lam, ok
