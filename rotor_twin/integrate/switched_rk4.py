@@ -1,256 +1,101 @@
-"""Event-aware fixed-step RK4 for piecewise-smooth ("switched") systems, plus Benettin on top.
+"""Building blocks of an event-aware fixed-step RK4 for piecewise-smooth ("switched") systems.
 
 Gear meshes with backlash, clearances and contact loss have vector fields that are smooth inside
 each contact *region* (drive flank, separated, back flank) but only continuous across the region
 boundaries. A plain fixed-step RK4 step that straddles a boundary loses its order (the local
-error becomes O(h^2)). This integrator keeps fourth order by stepping with the vector field of
-the *current* region frozen (smoothly extended across the boundary), checking the region guards
-at the end of each step and, if one changed sign, locating the crossing on the cubic Hermite
-interpolant of the step, redoing the step up to the crossing and continuing the rest of the step
-in the destination region.
+error becomes O(h^2)). The event-aware scheme keeps fourth order:
 
-Models supply numba-compiled functions (all arrays float64, ``r`` an int region code):
+1. take an RK4 step with the vector field of the *current* region frozen (smoothly extended
+   across the boundary);
+2. if every guard of the region (positive while the state stays in it) is still positive at the
+   step end, accept the step;
+3. otherwise find, for each violated guard, the first root of the guard along the cubic Hermite
+   interpolant of the step (:func:`hermite3`, :func:`illinois`), redo the step up to the
+   earliest root, switch to the destination region and integrate the rest of the step the same
+   way (at most ``max_events`` switches per step, a guard against chattering).
 
-* ``rhs(t, y, s, p, r, dydt)``: the vector field of region ``r`` (defined, smoothly extended,
-  also outside region ``r``); ``s`` is the driven speed at ``t``, ``p`` the packed parameters.
-* ``guards(t, y, s, p, r, g, dest)``: write the guard values of region ``r`` into ``g``
-  (positive while the state stays in ``r``; unused entries ``+1``) and, into the int array
-  ``dest``, the region entered when each guard crosses zero.
-* ``out(t, y, s, p, r, row)``: one output row (SI units) for state ``y`` in region ``r``.
+Benettin's method on top (state plus one tangent vector, :func:`renormalize` once per forcing
+period) needs no jump of the tangent vector at an event when the field is continuous across the
+switching surfaces (identity saltation matrix).
 
-The speed varies linearly over a block from ``s0`` to ``s1`` as in :mod:`rotor_twin.integrate.rk4`.
-The step helpers are inlined at numba-IR level (``inline="always"``): as separate functions,
-the reference-count updates of their many array arguments cost more than the arithmetic.
-
-The spiral bevel model (its only user) runs a specialised scalar-state copy of these kernels,
-:mod:`rotor_twin.models.spiral_bevel_kernel`, tested against them to the bit.
-
-Grazing excursions that leave and re-enter a region inside one step are not detected (their depth
-is O(h^2) of the local acceleration); choose the step so that the shortest contact episode spans
-several steps.
+A model's kernel (e.g. :mod:`rotor_twin.models.spiral_bevel.kernel`) composes these with its
+own right-hand side and guards. :func:`illinois` takes the model's guard function as a
+first-class argument; it is ``inline="always"``, so the calling kernel stays cacheable
+(``cache=True``) with the guard as a module global. Grazing excursions that leave and re-enter
+a region inside one step are not detected (their depth is O(h^2) of the local acceleration);
+choose the step so that the shortest contact episode spans several steps.
 """
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
 
-@njit(cache=False, inline="always")  # takes functions: not cacheable
-def _rk4(rhs, t, y, h, t0, slope, s0, p, r, ynew, k1, k2, k3, k4, tmp):  # pragma: no cover
-    """One RK4 step of the frozen field of region ``r``; ``k1`` keeps f(t, y).
+__all__ = ["EDGE_MAX_ITER", "EDGE_RTOL", "hermite3", "illinois", "renormalize"]
 
-    The speed is ``s0 + slope (t - t0)``.
+EDGE_RTOL = 1e-12
+"""Tolerance of the edge search on the step fraction (the located time is within rtol * h)."""
+EDGE_MAX_ITER = 60
+"""Iterations of the edge search at most (Illinois converges superlinearly: ~10 in practice)."""
+
+
+@njit(cache=True)
+def hermite3(th, h, a0, fa0, b0, fb0):  # pragma: no cover
+    """One entry of the cubic Hermite interpolant of a step of size ``h`` at fraction ``th``.
+
+    ``a0``/``b0`` are the values at the step's start and end, ``fa0``/``fb0`` their time
+    derivatives (the right-hand side at both ends): fourth-order accurate state between them.
     """
-    m = y.shape[0]
-    sa = s0 + slope * (t - t0)
-    sm = sa + slope * 0.5 * h
-    se = sa + slope * h
-    rhs(t, y, sa, p, r, k1)
-    for q in range(m):
-        tmp[q] = y[q] + 0.5 * h * k1[q]
-    rhs(t + 0.5 * h, tmp, sm, p, r, k2)
-    for q in range(m):
-        tmp[q] = y[q] + 0.5 * h * k2[q]
-    rhs(t + 0.5 * h, tmp, sm, p, r, k3)
-    for q in range(m):
-        tmp[q] = y[q] + h * k3[q]
-    rhs(t + h, tmp, se, p, r, k4)
-    for q in range(m):
-        ynew[q] = y[q] + h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q])
-
-
-@njit(cache=True, inline="always")
-def _hermite(y0, f0, y1, f1, h, th, yi):  # pragma: no cover
     h00 = (1.0 + 2.0 * th) * (1.0 - th) ** 2
     h10 = th * (1.0 - th) ** 2
     h01 = th * th * (3.0 - 2.0 * th)
     h11 = th * th * (th - 1.0)
-    for q in range(y0.shape[0]):
-        yi[q] = h00 * y0[q] + h10 * h * f0[q] + h01 * y1[q] + h11 * h * f1[q]
+    return h00 * a0 + h10 * h * fa0 + h01 * b0 + h11 * h * fb0
 
 
-@njit(cache=False)  # takes functions: not cacheable across processes
-def _step_with_events(rhs, guards, t, y, h, t0, slope, s0, p, r, max_events, k1, k2, k3, k4, tmp,
-                  y1, f1, yi, g0, g1, gi, dest, dtmp):  # pragma: no cover
-    """The step of :func:`switched_step` once a guard has changed sign (kept out of line).
+@njit(inline="always")
+def illinois(guard_at, ga, gb, data):  # pragma: no cover
+    """First root in (0, 1] of ``G(th) = guard_at(th, data)`` with ``G(0) = ga > 0 > G(1) = gb``.
 
-    Algorithm: (1) RK4 step of the frozen field of ``r``; (2) if every guard of ``r`` is still
-    positive at the step end, accept; (3) otherwise find, for each violated guard, the first
-    root of the guard along the cubic Hermite interpolant of the step (Illinois false position,
-    relative tolerance 1e-12), redo an RK4 step of the frozen field up to the earliest root,
-    switch to its destination region and integrate the remainder of the step the same way.
-    At most ``max_events`` switches are located per step; beyond that the step is accepted as is
-    (a guard against chattering; the next step re-checks from a consistent start).
+    ``guard_at`` is the model's guard evaluated on the step's Hermite interpolant at the step
+    fraction ``th``; ``data`` (a tuple) carries what it needs (the step's end states and
+    derivatives, the region, the guard index, the parameters). Illinois false position
+    (regula falsi that halves the retained end's value when the same end is kept twice),
+    tolerance :data:`EDGE_RTOL` on ``th``, at most :data:`EDGE_MAX_ITER` iterations. Returns the
+    right end of the final bracket: the guard is violated (<= 0) there, so the switch happens
+    just past the root.
     """
-    m = y.shape[0]
-    ng = g0.shape[0]
-    tc = t
-    rem = h
-    nev = 0
-    while True:
-        _rk4(rhs, tc, y, rem, t0, slope, s0, p, r, y1, k1, k2, k3, k4, tmp)
-        te = tc + rem
-        guards(te, y1, s0 + slope * (te - t0), p, r, g1, dest)
-        crossed = False
-        for k in range(ng):
-            if g1[k] < 0.0:
-                crossed = True
-        if not crossed or nev >= max_events:
-            for q in range(m):
-                y[q] = y1[q]
-            return r, nev
-        guards(tc, y, s0 + slope * (tc - t0), p, r, g0, dest)
-        rhs(te, y1, s0 + slope * (te - t0), p, r, f1)
-        best = 2.0
-        kbest = -1
-        for k in range(ng):
-            if g1[k] >= 0.0:
-                continue
-            if g0[k] <= 0.0:
-                th = 0.0
-            else:
-                # Illinois false position on G(th) = guard_k(hermite(th)), G(0) > 0 > G(1)
-                a, b = 0.0, 1.0
-                ga, gb = g0[k], g1[k]
-                side = 0
-                th = 1.0
-                for _ in range(60):
-                    th = (a * gb - b * ga) / (gb - ga)
-                    _hermite(y, k1, y1, f1, rem, th, yi)
-                    tt = tc + th * rem
-                    guards(tt, yi, s0 + slope * (tt - t0), p, r, gi, dtmp)
-                    gt = gi[k]
-                    if gt > 0.0:
-                        a, ga = th, gt
-                        if side == 1:
-                            gb *= 0.5
-                        side = 1
-                    else:
-                        b, gb = th, gt
-                        if side == -1:
-                            ga *= 0.5
-                        side = -1
-                    if b - a < 1e-12 or gt == 0.0:
-                        break
-                th = b  # the guard is violated (<= 0) at b: switch just past the root
-            if th < best:
-                best = th
-                kbest = k
-        newr = dest[kbest]
-        hh = best * rem
-        if hh > 0.0:
-            _rk4(rhs, tc, y, hh, t0, slope, s0, p, r, y1, k1, k2, k3, k4, tmp)
-            for q in range(m):
-                y[q] = y1[q]
-        tc += hh
-        rem -= hh
-        r = newr
-        nev += 1
-        if rem <= 1e-13 * h:
-            return r, nev
+    a, b = 0.0, 1.0
+    side = 0
+    for _ in range(EDGE_MAX_ITER):
+        th = (a * gb - b * ga) / (gb - ga)
+        gt = guard_at(th, data)
+        if gt > 0.0:
+            a, ga = th, gt
+            if side == 1:
+                gb *= 0.5
+            side = 1
+        else:
+            b, gb = th, gt
+            if side == -1:
+                ga *= 0.5
+            side = -1
+        if b - a < EDGE_RTOL or gt == 0.0:
+            break
+    return b
 
 
-@njit(cache=False, inline="always")  # takes functions: not cacheable
-def switched_step(rhs, guards, t, y, h, t0, slope, s0, p, r, max_events, k1, k2, k3, k4, tmp,
-                  y1, f1, yi, g0, g1, gi, dest, dtmp):  # pragma: no cover
-    """Advance ``y`` in place by ``h`` from ``t`` starting in region ``r``; returns ``(r, events)``.
+@njit(cache=True)
+def renormalize(v):  # pragma: no cover
+    """Benettin's renormalisation: ``|v|`` (summed in index order), and ``v / |v|`` in place.
 
-    The speed is ``s0 + slope (t - t0)``; ``k1 ... yi`` are work vectors of the state's length,
-    ``g0, g1, gi`` (float) and ``dest, dtmp`` (int) have the number of guards. The common case
-    (no guard changed sign) is inlined; a step with an event is redone by
-    :func:`_step_with_events` (out of line, so that the hot path stays small).
+    Returns ``(|v|, ok)``; ``ok`` is False (``v`` untouched) when the norm is zero or not finite.
     """
-    m = y.shape[0]
-    _rk4(rhs, t, y, h, t0, slope, s0, p, r, y1, k1, k2, k3, k4, tmp)
-    te = t + h
-    guards(te, y1, s0 + slope * (te - t0), p, r, g1, dest)
-    crossed = False
-    for k in range(g1.shape[0]):
-        if g1[k] < 0.0:
-            crossed = True
-    if not crossed:
-        for q in range(m):
-            y[q] = y1[q]
-        return r, 0
-    return _step_with_events(rhs, guards, t, y, h, t0, slope, s0, p, r, max_events, k1, k2, k3,
-                             k4, tmp, y1, f1, yi, g0, g1, gi, dest, dtmp)
-
-
-@njit(cache=False)  # takes functions: not cacheable across processes
-def switched_block(rhs, guards, out, y, r, t0, dt, n_samples, substeps, p, s0, s1, Y, bound,
-                   nbound, max_events, ng):  # pragma: no cover
-    """Integrate ``n_samples`` output samples of spacing ``dt`` with ``substeps`` steps each.
-
-    ``y`` is updated in place, ``r`` is the region at ``t0``; rows of ``Y`` receive the outputs
-    at ``t0 + (i+1) dt``. ``ng`` is the number of guards per region. Returns
-    ``(n_good, r_end, n_events)``: ``n_good < n_samples`` if the state became non-finite or one
-    of its first ``nbound`` entries left ``|y_k| <= bound`` (unbounded entries such as shaft
-    angles go last); the caller raises a divergence error.
-    """
-    m = y.shape[0]
-    h = dt / substeps
-    T = dt * n_samples
-    slope = (s1 - s0) / T
-    k1, k2, k3, k4 = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
-    tmp, y1, f1, yi = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
-    g0 = np.empty(ng)
-    g1 = np.empty(ng)
-    gi = np.empty(ng)
-    dest = np.empty(ng, dtype=np.int64)
-    dtmp = np.empty(ng, dtype=np.int64)
-    nev = 0
-    for i in range(n_samples):
-        for j in range(substeps):
-            t = t0 + (i * substeps + j) * h
-            r, ne = switched_step(rhs, guards, t, y, h, t0, slope, s0, p, r, max_events, k1, k2,
-                                  k3, k4, tmp, y1, f1, yi, g0, g1, gi, dest, dtmp)
-            nev += ne
-        for q in range(m):
-            if not np.isfinite(y[q]) or (q < nbound and abs(y[q]) > bound):
-                return i, r, nev
-        te = t0 + (i + 1) * dt
-        out(te, y, s0 + slope * (te - t0), p, r, Y[i])
-    return n_samples, r, nev
-
-
-@njit(cache=False)  # takes functions: not cacheable across processes
-def switched_benettin(rhs_aug, guards, z, r, t0, h, n_steps, renorm_every, m, p, s,
-                      max_events, ng):  # pragma: no cover
-    """Largest Lyapunov exponent (Benettin) of a switched system with a continuous vector field.
-
-    ``z`` holds the state (``z[:m]``) followed by one tangent vector (``z[m:2m]``);
-    ``rhs_aug(t, z, s, p, r, dz)`` writes the frozen field of region ``r`` and its Jacobian times
-    the tangent vector. Because the field is continuous across the switching surfaces, the
-    saltation matrix is the identity and the tangent vector needs no jump at an event. The
-    tangent vector is renormalised every ``renorm_every`` steps (choose about one forcing period)
-    and ``log |v|`` accumulated. Returns ``(lambda, finite, r_end)``, lambda in 1/(time unit).
-    """
-    n = z.shape[0]
-    k1, k2, k3, k4 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    tmp, y1, f1, yi = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    g0 = np.empty(ng)
-    g1 = np.empty(ng)
-    gi = np.empty(ng)
-    dest = np.empty(ng, dtype=np.int64)
-    dtmp = np.empty(ng, dtype=np.int64)
     nv = 0.0
-    for q in range(m, 2 * m):
-        nv += z[q] * z[q]
+    for q in range(v.shape[0]):
+        nv += v[q] * v[q]
     nv = np.sqrt(nv)
-    for q in range(m, 2 * m):
-        z[q] /= nv
-    acc = 0.0
-    for i in range(n_steps):
-        t = t0 + i * h
-        r, _ = switched_step(rhs_aug, guards, t, z, h, t0, 0.0, s, p, r, max_events, k1, k2, k3,
-                             k4, tmp, y1, f1, yi, g0, g1, gi, dest, dtmp)
-        if (i + 1) % renorm_every == 0 or i == n_steps - 1:
-            nv = 0.0
-            for q in range(m, 2 * m):
-                nv += z[q] * z[q]
-            nv = np.sqrt(nv)
-            if not np.isfinite(nv) or nv == 0.0:
-                return 0.0, False, r
-            acc += np.log(nv)
-            for q in range(m, 2 * m):
-                z[q] /= nv
-    return acc / (n_steps * h), True, r
+    if not np.isfinite(nv) or nv == 0.0:
+        return nv, False
+    for q in range(v.shape[0]):
+        v[q] /= nv
+    return nv, True

@@ -1,9 +1,10 @@
 """The spiral bevel model's scalar-state block kernel reproduces the generic switched RK4 kernel.
 
-``SpiralBevel.advance`` runs ``rotor_twin.models.spiral_bevel_kernel`` (state and RK stages in
+``SpiralBevel.advance`` runs ``rotor_twin.models.spiral_bevel.kernel`` (state and RK stages in
 registers, rhs inlined, guards evaluating only the tables a region needs). It must be the same
-numerical method as ``rotor_twin.integrate.switched_rk4.switched_block`` with the model's rhs,
-guards and outputs: same steps, same located dead-zone edges, same outputs to round-off. Each
+numerical method as the generic array integrator ``oracles.switched_rk4.switched_block`` with
+the model's rhs, guards and outputs: same steps, same located dead-zone edges, same outputs to
+round-off. Each
 case compares the two from the same state on runs with drive-flank, separated and (with a
 velocity kick) back-flank episodes, on a speed ramp (so the speed interpolation inside the step
 and the event path are exercised), and checks that events really happened.
@@ -17,9 +18,11 @@ import numpy as np
 import pytest
 
 from rotor_twin.config import load_scenario
+from rotor_twin.models.base import Block
+from oracles.spiral_bevel import use_generic_kernels
 from rotor_twin.models.spiral_bevel import SpiralBevel, SpiralBevelParams
 
-CONFIG = Path(__file__).resolve().parents[1] / "config"
+CONFIG = Path(__file__).resolve().parents[3] / "config"
 
 
 def _both(m: SpiralBevel, y0: np.ndarray, n: int, dt: float, sp0: float, sp1: float):
@@ -27,8 +30,9 @@ def _both(m: SpiralBevel, y0: np.ndarray, n: int, dt: float, sp0: float, sp1: fl
     s0, s1 = m.nd_speed(sp0), m.nd_speed(sp1)
     sub = max(1, math.ceil(w * dt / m._h_max(max(s0, s1)) - 1e-9))
     ya, yb = y0.copy(), y0.copy()
-    A = m._run(ya, 0.0, n, dt, s0, s1, sub, generic=True)
-    B = m._run(yb, 0.0, n, dt, s0, s1, sub)
+    g = use_generic_kernels(SpiralBevel(m.params))
+    A = Block(t=np.empty(n), y=g._run(ya, 0.0, n, dt, s0, s1, sub, False))
+    B = Block(t=np.empty(n), y=m._run(yb, 0.0, n, dt, s0, s1, sub, False))
     return A, B, ya, yb
 
 
@@ -42,7 +46,7 @@ def _maxrel(a: np.ndarray, b: np.ndarray) -> float:
 @pytest.mark.parametrize("gte", [0.2, 0.0])
 def test_scalar_kernel_matches_generic_kernel(variant: str, gte: float) -> None:
     m = SpiralBevel(SpiralBevelParams(variant=variant, gte_scale=gte))
-    y0 = m.static_state()
+    y0 = m.equilibrium()
     y0[1 if variant == "sdof" else 3] -= 4.0   # kick: slam into the back flank, then rattle
     sp0, sp1 = m.speed_for_ratio(1.0), m.speed_for_ratio(0.9)
     A, B, ya, yb = _both(m, y0, 600, 2e-5, sp0, sp1)
@@ -60,7 +64,7 @@ def test_scalar_kernel_matches_generic_on_the_chaotic_scenario() -> None:
     sc = load_scenario(CONFIG / "spiral_bevel_chaotic.yaml")
     m = sc.make_model()
     sp = m.speed_for_ratio(1.125)
-    y = m.static_state()
+    y = m.equilibrium()
     m.advance(y, 0.0, 2000, 1e-4, sp, sp)                      # onto the contact-loss orbit
     A, B, ya, yb = _both(m, y, 400, 1e-4, sp, sp)
     c = A.y[:, m.channel_index("contact")]
@@ -75,11 +79,11 @@ def test_scalar_benettin_matches_generic_benettin(variant: str, gte: float) -> N
     """Benettin on the state + tangent: same exponent from the model's kernel and the generic one."""
     m = SpiralBevel(SpiralBevelParams(variant=variant, gte_scale=gte))
     sp = m.speed_for_ratio(1.0)
-    y = m.static_state()
+    y = m.equilibrium()
     y[1 if variant == "sdof" else 3] -= 4.0   # back-flank impact, then contact loss every cycle
     c = m.advance(y.copy(), 0.0, 400, 2e-5, sp, sp).y[:, m.channel_index("contact")]
     assert np.any(c == -1) and np.count_nonzero(np.diff(c)) >= 20
-    a = m.lyapunov(y, 0.0, 0.01, sp, generic=True)
+    a = use_generic_kernels(SpiralBevel(m.params)).lyapunov(y, 0.0, 0.01, sp)
     b = m.lyapunov(y, 0.0, 0.01, sp)
     assert math.isfinite(a) and a != 0.0
     assert abs(a - b) <= 1e-9 * abs(a)

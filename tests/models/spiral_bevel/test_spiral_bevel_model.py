@@ -1,6 +1,6 @@
 """Spiral bevel gear pair (paper 003): parameters, modal tables, Table 11 fit, numerics, Table 4.
 
-Paper values quoted here are from the paper's tables and text (seed 003): Table 9 (parameters),
+Paper values quoted here are from the paper's tables and text: Table 9 (parameters),
 Tables 2–3 and Eq. (41) (modes), Table 11 (FE mesh samples), Table 4 (separation and back-side
 contact bands), §3.4 (Lyapunov exponents). Tolerances are stated next to each assertion and
 collected in docs/models/spiral_bevel.md.
@@ -17,17 +17,19 @@ import pytest
 from rotor_twin.config import load_scenario, parse_scenario
 from rotor_twin.errors import ConfigError
 from rotor_twin.models.base import DivergenceError
-from rotor_twin.models.mesh_stiffness import fit_fourier, fit_table11, table11
+from oracles.spiral_bevel import rhs_fourier
 from rotor_twin.models.registry import model_class
 from rotor_twin.models.spiral_bevel import (
     SpiralBevel,
     SpiralBevelParams,
+    frequency_sweep,
     modal_analysis,
     poincare_period,
     shaft_stiffness_eq3,
 )
+from rotor_twin.models.spiral_bevel.mesh_stiffness import fit_fourier, fit_table11, table11
 
-CONFIG = Path(__file__).resolve().parents[1] / "config"
+CONFIG = Path(__file__).resolve().parents[3] / "config"
 P0 = SpiralBevelParams()
 
 
@@ -140,24 +142,22 @@ def test_natural_frequencies_and_damping_match_tables_2_3():
 def test_compiled_rhs_matches_numpy_reference(variant, gte):
     m = SpiralBevel(SpiralBevelParams(variant=variant, gte_scale=gte, psi_R=0.7))
     rng = np.random.default_rng(3)
-    y0 = m.static_state()
-    dy = np.empty(m.n_states)
+    y0 = m.equilibrium()
     seen = set()
     for _ in range(60):
-        y = y0 + rng.normal(0.0, 1.2, m.n_states)
+        y = y0 + rng.normal(0.0, 1.2, m.n_state)
         y[-1] = rng.uniform(0, 50.0)
         r = m.region(y)
         seen.add(r)
-        s = m.nd_speed(1500.0)
-        m._rhs(0.0, y, s, m.p, r, dy)
-        ref = m.rhs_numpy(0.0, y, 1500.0) / m.params.omega_n
+        dy = m.rhs_numpy(0.0, y, 1500.0) / m.params.omega_n
+        ref = rhs_fourier(m, 0.0, y, 1500.0) / m.params.omega_n
         assert np.allclose(dy, ref, rtol=1e-8, atol=1e-8)      # tabulated vs series
     assert seen == {-1, 0, 1}
 
 
 def test_static_equilibrium_outputs_in_si():
     m = SpiralBevel(SpiralBevelParams(K_m_harmonics=0.0, gte_scale=0.0))   # k0, no GTE
-    y = m.static_state()
+    y = m.equilibrium()
     blk = m.advance(y, 0.0, 5, 1e-5, 0.0, 0.0)        # at rest: stays at equilibrium
     row = blk.y[-1]
     q = m.params
@@ -173,7 +173,7 @@ def test_static_equilibrium_outputs_in_si():
 
 def test_speed_ramp_keeps_continuous_mesh_phase():
     m = SpiralBevel(SpiralBevelParams(variant="sdof"))
-    y = m.static_state()
+    y = m.equilibrium()
     n, dt = 2000, 1e-4
     blk = m.advance(y, 0.0, n, dt, 1000.0, 1400.0)
     t = blk.t
@@ -202,7 +202,7 @@ def test_speed_ramp_keeps_continuous_mesh_phase():
 def test_divergence_raises_instead_of_nan():
     m = SpiralBevel(SpiralBevelParams(max_dte=1.05))  # the static DTE is 1.18 b
     with pytest.raises(DivergenceError):
-        m.advance(m.static_state(), 0.0, 10, 1e-4, 1800.0, 1800.0)
+        m.advance(m.equilibrium(), 0.0, 10, 1e-4, 1800.0, 1800.0)
 
 
 @pytest.mark.parametrize("variant,ratio", [("sdof", 1.0), ("chain", 1.0)])
@@ -217,9 +217,9 @@ def test_step_halving_converges_at_fourth_order_through_contact_loss(variant, ra
     for n in (128, 32, 16):
         m = SpiralBevel(SpiralBevelParams(variant=variant, steps_per_mesh=n, steps_per_mode=4))
         sp = m.speed_for_ratio(ratio)
-        y = m.static_state()
-        m.stroboscopic(y, 60, sp)
-        blk = m.stroboscopic(y, 10, sp, per_period=8)
+        y = m.equilibrium()
+        m.stroboscopic(y, sp, 60)
+        blk = m.mesh_aligned_block(y, sp, 10, per_period=8)
         x = blk.y[:, m.channel_index("dte")] / m.params.b
         assert blk.y[:, m.channel_index("contact")].min() == 0.0       # separation happens
         if ref is None:
@@ -239,7 +239,7 @@ def test_benettin_equals_linear_decay_rate():
         q = SpiralBevelParams(variant=variant, K_m_harmonics=0.0, gte_scale=0.0)
         m = SpiralBevel(q)
         sp = 1800.0
-        y = m.static_state()
+        y = m.equilibrium()
         lam = m.lyapunov(y, 0.0, 0.3, sp)
         if variant == "sdof":
             ref = -q.xi_sdof * q.omega_n
@@ -272,8 +272,8 @@ def _grid(lo: float, hi: float, edges: list[float], coarse: float = 0.01, fine: 
 
 def _sweeps(variant: str, fw_edges: list[float], bw_edges: list[float]):
     m = SpiralBevel(SpiralBevelParams(variant=variant, steps_per_mesh=32, steps_per_mode=12))
-    fw = m.sweep(_grid(0.46, 2.12, fw_edges), n_transient=800, n_record=60, per_period=32)
-    bw = m.sweep(_grid(0.46, 2.12, bw_edges)[::-1], n_transient=800, n_record=60, per_period=32)
+    fw = frequency_sweep(m, _grid(0.46, 2.12, fw_edges), n_transient=800, n_record=60, per_period=32)
+    bw = frequency_sweep(m, _grid(0.46, 2.12, bw_edges)[::-1], n_transient=800, n_record=60, per_period=32)
     return fw, bw
 
 
@@ -360,7 +360,7 @@ def _settle(path: Path) -> tuple[SpiralBevel, np.ndarray, float]:
 
 def _regime(m: SpiralBevel, y: np.ndarray, speed: float):
     # (a short transient: the sweep steps differ from the settle run's)
-    sw = m.sweep([m.frequency_ratio(speed)], n_transient=200, n_record=300, state=y, per_period=32)
+    sw = frequency_sweep(m, [m.frequency_ratio(speed)], n_transient=200, n_record=300, state=y, per_period=32)
     fm = m.base_frequencies(speed)["f_mesh"]
     lam_T = m.lyapunov(sw.state, 0.0, 1500 / fm, speed) / fm      # per mesh period
     return sw.points[0], lam_T
@@ -394,6 +394,6 @@ def test_scenario_chaotic():
     assert -1.0 < pt.x_min < 1.0                           # deep contact loss, no back-side
     # the same speed reached from rest gives the mildly separated period-1 branch instead
     y0 = m.initial_state()
-    m.stroboscopic(y0, 1500, sp)
+    m.stroboscopic(y0, sp, 1500)
     pt0, lam0 = _regime(m, y0, sp)
     assert pt0.period == 1 and lam0 < 0.0
