@@ -3,10 +3,11 @@
 The array form of the scheme described in :mod:`rotor_twin.integrate.switched_rk4`: the model
 supplies numba functions ``rhs(t, y, s, p, r, dydt)``, ``guards(t, y, s, p, r, g, dest)`` and
 ``out(t, y, s, p, r, row)`` as first-class arguments; the state and the Runge-Kutta stages live in
-small work arrays and the speed inside a block is :func:`~rotor_twin.integrate.ramp.ramp_speed`. The spiral bevel
-model's scalar-state kernels (:mod:`rotor_twin.models.spiral_bevel.kernel`) are the same method
-with the same operations; ``tests/models/spiral_bevel/test_spiral_bevel_kernel.py`` compares
-them with these. Not cacheable (they take functions), so they compile once per test process.
+small work arrays and the speed inside a block is
+:func:`~rotor_twin.integrate.ramp.ramp_speed`. The spiral bevel model's scalar-state kernels
+(:mod:`rotor_twin.models.spiral_bevel.kernel`) are the same method with the same operations;
+``tests/models/spiral_bevel/test_spiral_bevel_kernel.py`` compares them with these. Not
+cacheable (they take functions), so they compile once per test process.
 """
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ import numpy as np
 from numba import njit
 
 from rotor_twin.integrate.ramp import ramp_speed
+
 
 @njit(cache=False, inline="always")  # takes functions: not cacheable
 def _rk4(rhs, t, y, h, t0, T, s0, s1, p, r, ynew, k1, k2, k3, k4, tmp):  # pragma: no cover

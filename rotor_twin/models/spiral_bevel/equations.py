@@ -2,8 +2,8 @@
 
 Nondimensional form of §2.1 (Eqs. 11-24): time ``tau = omega_n t`` (Eq. 27), displacements
 along the line of action divided by the half backlash ``b``, ``p`` the packed parameter vector
-of :meth:`SpiralBevelParams.packed <rotor_twin.models.spiral_bevel.params.SpiralBevelParams.packed>`.
-States are tuples of floats:
+of :meth:`~rotor_twin.models.spiral_bevel.params.SpiralBevelParams.packed`. States are tuples of
+floats:
 
 * SDOF, Eq. (28): ``y = (lam, lam', psi)``;
 * chain, Eqs. (22)-(24): ``y = (y_p, y_g, y_m, y_p', y_g', y_m', psi)`` with the line-of-action
@@ -126,7 +126,7 @@ def tables(p, r, psi):  # pragma: no cover
 
 @njit(cache=True, inline="always")
 def gte(p, psi):  # pragma: no cover
-    """Nondimensional GTE of both flanks ``(e_F, e_R)`` at mesh phase ``psi`` (Eq. 6; 0 when off)."""
+    """Nondimensional GTE ``(e_F, e_R)`` of both flanks at mesh phase ``psi`` (Eq. 6; 0 if off)."""
     if p[P_GTE] <= 0.0:
         return 0.0, 0.0
     i, j, f = cell(psi)
@@ -138,7 +138,10 @@ def gte(p, psi):  # pragma: no cover
 
 @njit(cache=True, inline="always")
 def classify(lam, eF, eR):  # pragma: no cover
-    """Contact region of deflection ``lam`` (Eq. 9): 1 if ``lam - e_F > 1``, -1 if ``lam - e_R < -1``."""
+    """Contact region of deflection ``lam`` (Eq. 9): 1 drive flank, 0 separated, -1 back flank.
+
+    1 if ``lam - e_F > 1``, -1 if ``lam - e_R < -1``, else 0.
+    """
     if lam - eF > 1.0:
         return 1
     if lam - eR < -1.0:
@@ -245,7 +248,7 @@ def rhs_sdof(p, r, s, y, tab):  # pragma: no cover
 
 @njit(cache=True, inline="always")
 def tangent_sdof(p, K, v):  # pragma: no cover
-    """Tangent dynamics of Eq. (28) (mesh stiffness ``K`` of the stage; the phase is not perturbed)."""
+    """Tangent dynamics of Eq. (28) (mesh stiffness ``K`` of the stage; phase not perturbed)."""
     return v[1], -(K * v[0] + 2.0 * p[P_XI] * v[1]), 0.0
 
 
@@ -271,7 +274,7 @@ def out_sdof(p, r, s, y, tab, row):  # pragma: no cover
     row[11] = s * w / Ng - p[P_MUG] * b * w * y[1] / p[P_ARG]
 
 
-# ----------------------------------------------------------------------------- chain, Eqs. (22)-(24)
+# ----------------------------------------------------------------------- chain, Eqs. (22)-(24)
 
 
 @njit(cache=True, inline="always")
@@ -287,7 +290,7 @@ def rhs_chain(p, r, s, y, tab):  # pragma: no cover
 
 @njit(cache=True, inline="always")
 def tangent_chain(p, K, v):  # pragma: no cover
-    """Tangent dynamics of Eqs. (22)-(24) (mesh stiffness ``K`` of the stage; phase not perturbed)."""
+    """Tangent dynamics of Eqs. (22)-(24) (mesh stiffness ``K`` of the stage; phase fixed)."""
     dF = K * (v[0] - v[1]) + 2.0 * p[P_XI] * (v[3] - v[4])
     return (v[3], v[4], v[5],
             -p[P_MUP] * dF - p[P_KTP] * (v[0] - v[2]) - 2.0 * p[P_CTP] * (v[3] - v[5]),

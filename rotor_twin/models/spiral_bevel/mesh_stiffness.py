@@ -75,7 +75,7 @@ def table11() -> MeshSamples:
 
 @dataclass(frozen=True)
 class FourierFit:
-    """A truncated Fourier series ``c0 + sum a_j cos(2 pi j s) + b_j sin(2 pi j s)`` and its fit error."""
+    """A truncated Fourier series ``c0 + sum a_j cos(2 pi j s) + b_j sin(2 pi j s)``, fit error."""
 
     c0: float
     a: np.ndarray
@@ -136,7 +136,8 @@ def fit_fourier(s: np.ndarray, values: np.ndarray, S: int) -> FourierFit:
     if not isinstance(S, (int, np.integer)) or S < 0:
         raise ValueError(f"S: must be an integer >= 0 (got {S!r})")
     if 2 * S + 1 > s.shape[0]:
-        raise ValueError(f"S: must be <= {(s.shape[0] - 1) // 2} for {s.shape[0]} samples (got {S})")
+        raise ValueError(f"S: must be <= {(s.shape[0] - 1) // 2} for {s.shape[0]} samples "
+                         f"(got {S})")
     j = np.arange(1, S + 1)
     arg = 2.0 * np.pi * s[:, None] * j
     A = np.hstack([np.ones((s.shape[0], 1)), np.cos(arg), np.sin(arg)])
@@ -165,7 +166,7 @@ def fit_table11(S: int = 5) -> MeshFits:
 
 
 def shifted(fit: FourierFit, delta: float) -> tuple[np.ndarray, np.ndarray]:
-    """Coefficients ``(a', b')`` of the series delayed in phase: ``y(psi + delta)`` in ``cos/sin(j psi)``.
+    """Coefficients ``(a', b')`` of the shifted series ``y(psi + delta)`` in cos/sin(j psi).
 
     ``delta`` is a mesh-phase angle [rad]. Used to put the coast-flank tables at a phase offset
     relative to the drive-flank tables.

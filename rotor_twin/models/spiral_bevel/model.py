@@ -78,7 +78,8 @@ _CHAIN = (
 
 
 class SpiralBevel(DrivetrainModel):
-    """Spiral bevel gear pair with backlash: SDOF (Eq. 28) or motor-pinion-gear chain (Eqs. 22-24)."""
+    """Spiral bevel gear pair with backlash: SDOF (Eq. 28) or motor-pinion-gear chain (Eqs. 22-24).
+    """
 
     name = "spiral_bevel"
     paper = PAPER
@@ -122,15 +123,16 @@ class SpiralBevel(DrivetrainModel):
     @property
     def shafts(self) -> tuple[Shaft, ...]:
         """Keyphasors: pinion, gear, the mesh phase (and the motor for the chain)."""
-        s = (Shaft("pinion", "theta_p", "Omega_p"), Shaft("gear", "theta_g", "Omega_g"),
-             Shaft("mesh", "theta_mesh", "omega_mesh", events=False))
+        s: tuple[Shaft, ...] = (Shaft("pinion", "theta_p", "Omega_p"),
+                                Shaft("gear", "theta_g", "Omega_g"),
+                                Shaft("mesh", "theta_mesh", "omega_mesh", events=False))
         if self.params.variant == "chain":
             s += (Shaft("motor", "theta_m", "Omega_m"),)
         return s
 
     @property
     def n_state(self) -> int:
-        """Length of the state vector (3 for the SDOF, 7 for the chain; the last is the mesh phase)."""
+        """Length of the state vector (SDOF 3, chain 7; the last entry is the mesh phase)."""
         return self._m
 
     def packed(self) -> np.ndarray:
@@ -171,7 +173,7 @@ class SpiralBevel(DrivetrainModel):
         return h
 
     def nd_speed(self, speed: float) -> float:
-        """Nondimensional mesh frequency Omega = N_p Omega_p / omega_n for a pinion speed [rad/s]."""
+        """Nondimensional mesh frequency Omega = N_p Omega_p / omega_n at pinion speed [rad/s]."""
         return self.params.N_p * speed / self.params.omega_n
 
     def frequency_ratio(self, speed: float) -> float:
@@ -238,7 +240,8 @@ class SpiralBevel(DrivetrainModel):
             raise ValueError("speed: must be > 0 for a mesh-period-aligned run")
         return max(1, math.ceil(2.0 * math.pi / s / self._h_max(s) - 1e-9))
 
-    def _aligned(self, speed: float, per_period: int, steps: int | None) -> tuple[float, float, int]:
+    def _aligned(self, speed: float, per_period: int,
+                 steps: int | None) -> tuple[float, float, int]:
         """(nondimensional speed, sample spacing [s], substeps) of a mesh-period-aligned run."""
         self._check_speed(speed)
         s = self.nd_speed(speed)
@@ -249,7 +252,7 @@ class SpiralBevel(DrivetrainModel):
 
     def stroboscopic(self, state: np.ndarray, speed: float, n_periods: int, t0: float = 0.0,
                      *, steps: int | None = None) -> np.ndarray:
-        """States at the ends of ``n_periods`` mesh periods at constant ``speed`` (Poincaré section).
+        """States at the ends of ``n_periods`` mesh periods at constant ``speed`` (Poincaré map).
 
         ``state`` is advanced in place; returns an ``(n_periods, n_state)`` array (nondimensional
         states, see the module docstring). The step is aligned with the mesh period: ``steps``

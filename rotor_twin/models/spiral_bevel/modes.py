@@ -33,7 +33,8 @@ class ModalResult:
     """Undamped mode shapes (columns), each normalised by its largest entry (Table 2)."""
 
 
-def _matrices(p: SpiralBevelParams, load: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
+def _matrices(p: SpiralBevelParams,
+              load: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
     a2 = p.a**2
     rp, rg = p.r_p, p.r_g
 

@@ -86,7 +86,8 @@ class SpiralBevelParams:
                        doc="mesh damping (chain variant; the SDOF uses xi_sdof)")
     k0: float = param(1.4478e8, unit="N/m", symbol="k_0", lo=0.0, lo_open=True,
                       source="Table 9, Eq. (10)",
-                      doc="mean drive-flank mesh stiffness; the harmonics come from the Table 11 fit")
+                      doc="mean drive-flank mesh stiffness; the harmonics come from the Table 11 "
+                          "fit")
     T_m: float = param(179.04, unit="N m", symbol="T_m", lo=0.0, source="Table 9",
                        doc="input (motor) torque")
     G: float = param(77e9, unit="Pa", symbol="G", lo=0.0, lo_open=True, source="Table 9, Eq. (3)",
@@ -168,9 +169,12 @@ class SpiralBevelParams:
         """The nondimensional coefficients of Eqs. (12)–(15) with omega_n of Eq. (27)."""
         w = self.omega_n
         return {
-            "K_t_g_bar": self.K_t_g / (self.I_g * w**2), "C_t_g_bar": self.C_t_g / (2 * self.I_g * w),
-            "K_t_p_bar": self.K_t_p / (self.I_p * w**2), "C_t_p_bar": self.C_t_p / (2 * self.I_p * w),
-            "K_t_m_bar": self.K_t_p / (self.I_m * w**2), "C_t_m_bar": self.C_t_p / (2 * self.I_m * w),
+            "K_t_g_bar": self.K_t_g / (self.I_g * w**2),
+            "C_t_g_bar": self.C_t_g / (2 * self.I_g * w),
+            "K_t_p_bar": self.K_t_p / (self.I_p * w**2),
+            "C_t_p_bar": self.C_t_p / (2 * self.I_p * w),
+            "K_t_m_bar": self.K_t_p / (self.I_m * w**2),
+            "C_t_m_bar": self.C_t_p / (2 * self.I_m * w),
             "T_m_bar": self.T_m / (self.I_m * w**2),
             "T_m_hat": self.a * self.r_p * self.T_m / (self.b * self.I_m * w**2),
             "T_eq": self.T_eq, "xi_mesh": self.xi_mesh, "mu_p": self.mu_p, "mu_g": self.mu_g,

@@ -58,7 +58,7 @@ class SweepResult:
         return np.array([getattr(q, name) for q in self.points])
 
     def bands(self, name: str = "x_min", below: float = 1.0) -> list[tuple[float, float]]:
-        """Contiguous runs of sweep points with ``name < below``, as (first, last) ratios in sweep order."""
+        """Contiguous runs of points with ``name < below``: (first, last) ratios in sweep order."""
         v = self.column(name) < below
         out: list[tuple[float, float]] = []
         start = None

@@ -13,15 +13,17 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import pytest
 
+from oracles.spiral_bevel import use_generic_kernels
 from rotor_twin.config import load_scenario
 from rotor_twin.models.base import Block
-from oracles.spiral_bevel import use_generic_kernels
 from rotor_twin.models.spiral_bevel import SpiralBevel, SpiralBevelParams
 
+Variant = Literal["sdof", "chain"]
 CONFIG = Path(__file__).resolve().parents[3] / "config"
 
 
@@ -44,7 +46,7 @@ def _maxrel(a: np.ndarray, b: np.ndarray) -> float:
 
 @pytest.mark.parametrize("variant", ["chain", "sdof"])
 @pytest.mark.parametrize("gte", [0.2, 0.0])
-def test_scalar_kernel_matches_generic_kernel(variant: str, gte: float) -> None:
+def test_scalar_kernel_matches_generic_kernel(variant: Variant, gte: float) -> None:
     m = SpiralBevel(SpiralBevelParams(variant=variant, gte_scale=gte))
     y0 = m.equilibrium()
     y0[1 if variant == "sdof" else 3] -= 4.0   # kick: slam into the back flank, then rattle
@@ -75,8 +77,9 @@ def test_scalar_kernel_matches_generic_on_the_chaotic_scenario() -> None:
 
 @pytest.mark.parametrize("variant", ["chain", "sdof"])
 @pytest.mark.parametrize("gte", [0.2, 0.0])
-def test_scalar_benettin_matches_generic_benettin(variant: str, gte: float) -> None:
-    """Benettin on the state + tangent: same exponent from the model's kernel and the generic one."""
+def test_scalar_benettin_matches_generic_benettin(variant: Variant, gte: float) -> None:
+    """Benettin on the state + tangent: the same exponent from the model's kernel and the generic.
+    """
     m = SpiralBevel(SpiralBevelParams(variant=variant, gte_scale=gte))
     sp = m.speed_for_ratio(1.0)
     y = m.equilibrium()

@@ -10,14 +10,15 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import pytest
 
+from oracles.spiral_bevel import rhs_fourier
 from rotor_twin.config import load_scenario, parse_scenario
 from rotor_twin.errors import ConfigError
 from rotor_twin.models.base import DivergenceError
-from oracles.spiral_bevel import rhs_fourier
 from rotor_twin.models.registry import model_class
 from rotor_twin.models.spiral_bevel import (
     SpiralBevel,
@@ -29,6 +30,7 @@ from rotor_twin.models.spiral_bevel import (
 )
 from rotor_twin.models.spiral_bevel.mesh_stiffness import fit_fourier, fit_table11, table11
 
+Variant = Literal["sdof", "chain"]
 CONFIG = Path(__file__).resolve().parents[3] / "config"
 P0 = SpiralBevelParams()
 
@@ -109,18 +111,20 @@ def test_natural_frequencies_and_damping_match_tables_2_3():
     for w, ref in zip(mod.omega, (2704.0, 17957.0, 35140.0)):      # Tables 2-3 [rad/s]
         assert rel(w, ref) < 0.01
     # damped eigenvalues of Table 3 (Duncan form, Eqs. 38-40) and their damping ratios
-    for ev, ref in zip(mod.eigenvalues, (-55.1 + 2703.7j, -431.1 + 17952.3j, -1571.3 + 35105.2j)):
-        assert rel(ev.imag, ref.imag) < 0.01
-        assert rel(-ev.real, -ref.real) < 0.01
-    zeta_paper = [-e.real / abs(e) for e in (-55.1 + 2703.7j, -431.1 + 17952.3j, -1571.3 + 35105.2j)]
+    for ev, ref_ev in zip(mod.eigenvalues,
+                          (-55.1 + 2703.7j, -431.1 + 17952.3j, -1571.3 + 35105.2j)):
+        assert rel(ev.imag, ref_ev.imag) < 0.01
+        assert rel(-ev.real, -ref_ev.real) < 0.01
+    zeta_paper = [-e.real / abs(e)
+                  for e in (-55.1 + 2703.7j, -431.1 + 17952.3j, -1571.3 + 35105.2j)]
     for z, ref in zip(mod.zeta, zeta_paper):         # 0.0204, 0.0240, 0.0447 (Eq. 41 reversed)
         assert rel(z, ref) < 0.01
     # Table 2 mode shapes (motor, pinion, gear) with the gear scaled by r_g/r_p, load ~ 0
     order = [mod.dofs.index(d) for d in ("phi_m", "phi_p", "theta_g")]
     table2 = [(1.0, 0.993, 0.967), (1.0, 0.680, -0.140), (1.0, -0.222, 0.010)]
-    for k, ref in enumerate(table2):
+    for k, ref_shape in enumerate(table2):
         shape = mod.shapes[order, k] / mod.shapes[order[0], k]
-        assert np.max(np.abs(shape - np.array(ref))) < 0.006
+        assert np.max(np.abs(shape - np.array(ref_shape))) < 0.006
     # the simulated chain (load clamped) has the same modes within 0.2 %
     cl = modal_analysis(P0, "clamped")
     assert np.max(np.abs(cl.omega / mod.omega - 1.0)) < 2e-3
@@ -270,10 +274,12 @@ def _grid(lo: float, hi: float, edges: list[float], coarse: float = 0.01, fine: 
     return np.array(sorted(p for p in pts if lo - 1e-9 <= p <= hi + 1e-9))
 
 
-def _sweeps(variant: str, fw_edges: list[float], bw_edges: list[float]):
+def _sweeps(variant: Variant, fw_edges: list[float], bw_edges: list[float]):
     m = SpiralBevel(SpiralBevelParams(variant=variant, steps_per_mesh=32, steps_per_mode=12))
-    fw = frequency_sweep(m, _grid(0.46, 2.12, fw_edges), n_transient=800, n_record=60, per_period=32)
-    bw = frequency_sweep(m, _grid(0.46, 2.12, bw_edges)[::-1], n_transient=800, n_record=60, per_period=32)
+    fw = frequency_sweep(m, _grid(0.46, 2.12, fw_edges), n_transient=800, n_record=60,
+                         per_period=32)
+    bw = frequency_sweep(m, _grid(0.46, 2.12, bw_edges)[::-1], n_transient=800, n_record=60,
+                         per_period=32)
     return fw, bw
 
 
@@ -319,7 +325,8 @@ def test_table4_chain_separation_bands_and_no_backside_contact():
     difference). Not reproduced: the paper's backward gap without contact loss between 1.268
     and 1.132 (the twin's separated branch continues through it), see the model doc.
     """
-    fw, bw = _sweeps("chain", [0.49, 0.505, 0.86, 1.16, 1.91, 2.085], [2.085, 1.30, 1.105, 0.55, 0.50])
+    fw, bw = _sweeps("chain", [0.49, 0.505, 0.86, 1.16, 1.91, 2.085],
+                     [2.085, 1.30, 1.105, 0.55, 0.50])
     sep = fw.bands("x_min", 1.0)
     assert len(sep) == 3, sep
     (d0, d1), (e0, e1), (f0, f1) = sep
@@ -360,7 +367,8 @@ def _settle(path: Path) -> tuple[SpiralBevel, np.ndarray, float]:
 
 def _regime(m: SpiralBevel, y: np.ndarray, speed: float):
     # (a short transient: the sweep steps differ from the settle run's)
-    sw = frequency_sweep(m, [m.frequency_ratio(speed)], n_transient=200, n_record=300, state=y, per_period=32)
+    sw = frequency_sweep(m, [m.frequency_ratio(speed)], n_transient=200, n_record=300, state=y,
+                         per_period=32)
     fm = m.base_frequencies(speed)["f_mesh"]
     lam_T = m.lyapunov(sw.state, 0.0, 1500 / fm, speed) / fm      # per mesh period
     return sw.points[0], lam_T
