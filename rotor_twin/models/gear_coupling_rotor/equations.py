@@ -304,10 +304,10 @@ def outputs(x, yy, xd, yd, phi, s, q, af):  # pragma: no cover
 @njit(cache=True)
 def gc_rhs(t, y, s, p, dy):  # pragma: no cover
     """Eq. (1) as a first-order system ``dy = f(y)`` (state (x, y, x', y', Φ), speed s = Ω)."""
-    ddx, ddy = accelerations(y[0], y[1], y[2], y[3], math.cos(y[4]), math.sin(y[4]), s,
-                             constants(p))
-    dy[0] = y[2]
-    dy[1] = y[3]
+    x, yy, xd, yd, phi = y[0], y[1], y[2], y[3], y[4]
+    ddx, ddy = accelerations(x, yy, xd, yd, math.cos(phi), math.sin(phi), s, constants(p))
+    dy[0] = xd
+    dy[1] = yd
     dy[2] = ddx
     dy[3] = ddy
     dy[4] = s
@@ -325,14 +325,12 @@ def gc_jac(t, y, s, p, J):  # pragma: no cover
             J[i, j] = 0.0
     J[0, 2] = 1.0
     J[1, 3] = 1.0
-    for j in range(5):
-        J[2, j] = rows[j]
-        J[3, j] = rows[5 + j]
+    J[2, 0], J[2, 1], J[2, 2], J[2, 3], J[2, 4] = rows[0], rows[1], rows[2], rows[3], rows[4]
+    J[3, 0], J[3, 1], J[3, 2], J[3, 3], J[3, 4] = rows[5], rows[6], rows[7], rows[8], rows[9]
 
 
 @njit(cache=True)
 def gc_out(t, y, s, p, row):  # pragma: no cover
     """One output row in SI (:func:`outputs`)."""
-    o = outputs(y[0], y[1], y[2], y[3], y[4], s, constants(p), p[I_AF])
-    for k in range(N_OUT):
-        row[k] = o[k]
+    (row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7], row[8], row[9], row[10],
+     row[11], row[12]) = outputs(y[0], y[1], y[2], y[3], y[4], s, constants(p), p[I_AF])
