@@ -18,7 +18,7 @@ import pytest
 from oracles.spiral_bevel import rhs_fourier
 from rotor_twin.config import load_scenario, parse_scenario
 from rotor_twin.errors import ConfigError
-from rotor_twin.models.base import DivergenceError
+from rotor_twin.models.base import DivergenceError, DrivetrainModel
 from rotor_twin.models.registry import model_class
 from rotor_twin.models.spiral_bevel import (
     SpiralBevel,
@@ -232,6 +232,22 @@ def test_step_halving_converges_at_fourth_order_through_contact_loss(variant, ra
             errs.append(np.max(np.abs(x - ref)))
     assert errs[0] < 1e-3                       # 32 steps per mesh period vs 128 (0.35 um)
     assert errs[1] / errs[0] > 10.0             # fourth order: 2^4 = 16 (second order: 4)
+
+
+@pytest.mark.parametrize("variant", ["sdof", "chain"])
+def test_stroboscopic_fast_path_equals_the_interface_default(variant):
+    """The mesh-period-aligned stroboscopic run gives the states of ``advance`` period by period."""
+    m = SpiralBevel(SpiralBevelParams(variant=variant))
+    sp = m.speed_for_ratio(1.0)                 # contact loss every mesh period
+    y0 = m.equilibrium()
+    ya, yb = y0.copy(), y0.copy()
+    fast = m.stroboscopic(ya, sp, 40)
+    ref = DrivetrainModel.stroboscopic(m, yb, sp, 40)
+    assert fast.shape == (40, m.n_state)
+    assert np.max(np.abs(fast - ref) / np.maximum(np.abs(ref), 1.0)) < 1e-9
+    assert np.array_equal(fast[-1], ya)
+    assert abs(m.strobe_period(sp) - 1.0 / m.base_frequencies(sp)["f_mesh"]) < 1e-15
+    assert m.packed().dtype == np.float64 and m.packed() is not m.packed()
 
 
 # ----------------------------------------------------------------------------- Lyapunov
