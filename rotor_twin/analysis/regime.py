@@ -99,19 +99,11 @@ class LineStructure(ResultMixin):
     n_lines: int
 
 
-def _explained(f: np.ndarray, f0: float, tol: np.ndarray, snr: np.ndarray, lp: np.ndarray,
-               line_power: float) -> tuple[float, float]:
-    """(explained power share, largest SNR of an unexplained line) for fundamental f0."""
-    h = np.rint(f / f0)
-    ok = (h >= 1) & (np.abs(f - h * f0) <= tol)
-    worst = float(snr[~ok].max()) if np.any(~ok) else -np.inf
-    return float(lp[ok].sum() / line_power), worst
-
-
 def _explained_all(f: np.ndarray, f0s: np.ndarray, tol: np.ndarray, snr: np.ndarray,
                    lp: np.ndarray, line_power: float) -> list[tuple[float, float]]:
-    """:func:`_explained` for every f0 in ``f0s`` (the same numbers, element-wise tests done
-    for all candidates in one pass; the sum and max stay per candidate, over the same lines)."""
+    """(explained power share, largest SNR of an unexplained line) for each fundamental f0 in
+    ``f0s``: the element-wise tests done for all candidates in one pass; the sum and max stay
+    per candidate, over the same lines."""
     if f0s.size == 0:
         return []
     h = np.rint(f[None, :] / f0s[:, None])

@@ -18,6 +18,7 @@ import pytest
 
 import systems
 from oracles.analysis import (
+    explained_reference,
     group_spread_sequential,
     kc_reference,
     kernel_dtft,
@@ -369,7 +370,7 @@ def test_line_structure_with_cached_quantiles(kind, monkeypatch):
     new = [line_structure(spec, peaks, forcing_frequency=ff) for ff in (None, 37.3)]
     monkeypatch.setattr(RG, "_chi2_median", lambda dof: stats.chi2.median(dof))
     monkeypatch.setattr(RG, "_explained_all", lambda f, f0s, *rest: [
-        RG._explained(f, f0, *rest) for f0 in f0s])
+        explained_reference(f, f0, *rest) for f0 in f0s])
     monkeypatch.setattr(RG, "label_combinations", label_combinations_reference)
     ref = [line_structure(spec, peaks, forcing_frequency=ff) for ff in (None, 37.3)]
     assert repr(new) == repr(ref)
@@ -428,7 +429,7 @@ def test_explained_all_matches_per_candidate():
     lp = rng.uniform(0, 1, f.size)
     f0s = np.array([f0 / n for n in range(1, 17)] + [f[9]])
     got = RG._explained_all(f, f0s, tol, snr, lp, float(lp.sum()))
-    assert got == [RG._explained(f, x, tol, snr, lp, float(lp.sum())) for x in f0s]
+    assert got == [explained_reference(f, x, tol, snr, lp, float(lp.sum())) for x in f0s]
     assert RG._explained_all(f, np.array([]), tol, snr, lp, 1.0) == []
     assert 0.0 < got[0][0] < 1.0 and len({e for e, _ in got}) > 2 and np.isfinite(got[0][1])
 

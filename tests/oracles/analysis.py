@@ -39,10 +39,21 @@ from rotor_twin.analysis.spectrum import (
 )
 from rotor_twin.analysis.window import RingBuffer, WindowData
 
-__all__ = ["shaft_speed_numpy", "welch_reference", "kernel_dtft", "group_spread_sequential",
-           "kc_reference", "label_combinations_reference", "divergence_sums_reference",
-           "ring_buffer_last_reference", "theiler_nearest_knn", "theiler_nearest_brute_force",
-           "reference_scale_exact"]
+__all__ = ["explained_reference", "shaft_speed_numpy", "welch_reference", "kernel_dtft",
+           "group_spread_sequential", "kc_reference", "label_combinations_reference",
+           "divergence_sums_reference", "ring_buffer_last_reference", "theiler_nearest_knn",
+           "theiler_nearest_brute_force", "reference_scale_exact"]
+
+
+# ------------------------------------------------------------------------------- regime
+def explained_reference(f: np.ndarray, f0: float, tol: np.ndarray, snr: np.ndarray,
+                        lp: np.ndarray, line_power: float) -> tuple[float, float]:
+    """``regime._explained_all`` for one fundamental f0: (explained power share, largest SNR
+    of an unexplained line)."""
+    h = np.rint(f / f0)
+    ok = (h >= 1) & (np.abs(f - h * f0) <= tol)
+    worst = float(snr[~ok].max()) if np.any(~ok) else -np.inf
+    return float(lp[ok].sum() / line_power), worst
 
 
 # ------------------------------------------------------------------------------- orders
