@@ -148,9 +148,10 @@ def rkb5_step(f, y, h, t, ramp, mode, ctx, aux0):  # pragma: no cover
     t0, T, s0, s1 = ramp
     a, x = f(y, 0, ramp_speed(t, t0, T, s0, s1), mode, ctx, aux0)
     u = _arg2(y, h, a)
-    b, x = f(u, 1, ramp_speed(t + _C2 * h, t0, T, s0, s1), mode, ctx, x)
+    s2 = ramp_speed(t + _C2 * h, t0, T, s0, s1)  # the node of stages 2 and 3 (c2 = c3)
+    b, x = f(u, 1, s2, mode, ctx, x)
     u = _arg3(y, h, a, b)
-    c, x = f(u, 2, ramp_speed(t + _C3 * h, t0, T, s0, s1), mode, ctx, x)
+    c, x = f(u, 2, s2, mode, ctx, x)
     u = _arg4(y, h, b, c)
     d, x = f(u, 3, ramp_speed(t + _C4 * h, t0, T, s0, s1), mode, ctx, x)
     u = _arg5(y, h, a, d)
