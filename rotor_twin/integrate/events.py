@@ -23,7 +23,8 @@ The step formula is the 6-stage fifth-order Runge–Kutta–Butcher method print
 
 **Tuples, not arrays.** The state, the tangent vector and the regions are numba tuples (the
 state of a 7-DOF model lives in registers, with no store/load round trip per stage), so a
-model's block kernel built from these blocks runs as fast as one written out by hand. The
+model's block kernel built from these blocks runs about as fast as one written out by hand (the
+gear pair's: within 2 %, docs/models/gear_pair.md). The
 model supplies its physics as first-class functions (``@njit(inline="always")``), called with
 the model's kernel as a module global. Every block that takes a function is
 ``inline="always"``: inlined into the model's ``@njit(cache=True)`` kernel, the function is a
@@ -38,6 +39,9 @@ compiled once (e.g. :func:`finish_step`, the rare path) wraps it in its own cach
   previous stage's ``aux``, ``aux0`` for the first stage), e.g. a forcing term memoised on the
   phase it was computed at.
 * ``jvp(u, v, mode, ctx) -> dv``: the tangent dynamics ∂f/∂u · v of the piece ``mode``.
+
+:func:`rkb5_event_benettin` takes the model's :func:`tangent_advance` wrapped in a cached
+function of its own (one compilation of the step, called from the Benettin loop).
 
 Switching variable ``j`` is the state ``y[pos[j]]`` with time derivative ``y[vel[j]]`` and edges
 ``lo[j] <= hi[j]`` (``pos``, ``vel``, ``lo``, ``hi`` tuples). The speed follows
