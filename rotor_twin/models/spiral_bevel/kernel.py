@@ -78,12 +78,16 @@ def _comb(y, c, a, b, d, e):  # pragma: no cover
 def _speeds(t, h, t0, T, s0, s1):  # pragma: no cover
     """Speed at the start, middle and end of a step of size ``h`` from ``t`` (the block's ramp).
 
-    At constant speed the ramp is ``s0`` exactly: returned without the ramp's divisions.
+    At constant speed the ramp is ``s0`` exactly: returned as is. On a ramp, ``ramp_speed`` is
+    evaluated in block-normalised time ``u = (t - t0) / T`` (ramp from 0 to 1): one reciprocal
+    per step and multiplications, where three divisions by ``T`` cost 5-10 % of a ramp block.
     """
-    if s0 == s1:
-        return s0, s0, s0
-    return (ramp_speed(t, t0, T, s0, s1), ramp_speed(t + 0.5 * h, t0, T, s0, s1),
-            ramp_speed(t + h, t0, T, s0, s1))
+    if s0 == s1 or not (T > 0.0):
+        return s1, s1, s1
+    c = 1.0 / T
+    u = (t - t0) * c
+    return (ramp_speed(u, 0.0, 1.0, s0, s1), ramp_speed(u + 0.5 * h * c, 0.0, 1.0, s0, s1),
+            ramp_speed(u + h * c, 0.0, 1.0, s0, s1))
 
 
 # ----------------------------------------------------------------------------- chain, 7 states
