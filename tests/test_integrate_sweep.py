@@ -71,12 +71,20 @@ class ForcedOscillator(DrivetrainModel):
     def shafts(self):
         return (Shaft("shaft", "theta", "Omega"),)
 
+    n_state = 3
+
+    def packed(self):
+        P = self.params
+        return np.array([P.m, P.c, P.k, P.F, P.k3])
+
+    def equilibrium(self, speed=None):
+        return np.zeros(3)
+
     def initial_state(self):
         return np.array([0.0, 0.0, 0.3])  # a phase offset: the sweep must re-align the section
 
     def advance(self, state, t0, n_samples, dt, speed0, speed1):
-        P = self.params
-        p = np.array([P.m, P.c, P.k, P.F, P.k3])
+        p = self.packed()
         Y = np.empty((n_samples, 4))
         sub = max(1, int(math.ceil(dt / 2e-3)))
         rk4_block(_osc_rhs, _osc_out, state, t0, dt, n_samples, sub, p, speed0, speed1, Y, 1e9)

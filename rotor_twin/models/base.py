@@ -113,21 +113,21 @@ class DrivetrainModel(ABC):
         return float(getattr(self.params, self.speed_parameter))
 
     @property
-    def n_state(self) -> int:  # TRANSITION: abstract once every model implements it
+    @abstractmethod
+    def n_state(self) -> int:
         """Length of the state vector that :meth:`advance` integrates."""
-        raise NotImplementedError
 
-    def packed(self) -> np.ndarray:  # TRANSITION: abstract once every model implements it
+    @abstractmethod
+    def packed(self) -> np.ndarray:
         """The float64 parameter vector that the compiled kernels read (from ``self.params``)."""
-        raise NotImplementedError
 
-    def equilibrium(self, speed: float | None = None) -> np.ndarray:  # TRANSITION: abstract
+    @abstractmethod
+    def equilibrium(self, speed: float | None = None) -> np.ndarray:
         """The stationary state at ``speed`` (default: nominal), a vector of length ``n_state``.
 
         The static equilibrium under the static loads for a forced model; the stationary
         solution (e.g. the centred or statically deflected whirl-free state) of an autonomous one.
         """
-        raise NotImplementedError
 
     @abstractmethod
     def initial_state(self) -> np.ndarray:
