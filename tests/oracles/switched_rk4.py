@@ -5,7 +5,8 @@ supplies numba functions ``rhs(t, y, s, p, r, dydt)``, ``guards(t, y, s, p, r, g
 ``out(t, y, s, p, r, row)`` as first-class arguments; the state and the Runge-Kutta stages live in
 small work arrays and the speed inside a block is
 :func:`~rotor_twin.integrate.ramp.ramp_speed`. The spiral bevel model's scalar-state kernels
-(:mod:`rotor_twin.models.spiral_bevel.kernel`) are the same method with the same operations;
+(:mod:`rotor_twin.models.spiral_bevel.kernel`) are the same method with the same operations
+(except the rounding of the stage speeds on a speed ramp);
 ``tests/models/spiral_bevel/test_spiral_bevel_kernel.py`` compares them with these. Not
 cacheable (they take functions), so they compile once per test process.
 """
