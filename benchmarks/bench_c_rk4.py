@@ -17,8 +17,8 @@ stable):
   file does);
 * **twin kernel, capped**: the same kernel exactly as ``advance`` runs it (``capped=True``: the
   step cap of ``equations.step_cap``, skipped where the slip velocity is safely above the
-  sticking range; on this limit cycle it never binds, so the steps are the same and the difference is the cost
-  of the cap);
+  sticking range; on this limit cycle it never binds, so the steps are the same and the
+  difference is the cost of the cap);
 * **generic shared kernel**: the array-form ``rk4_block`` of ``tests/oracles/rk4.py`` with the
   model's ``gc_rhs`` / ``gc_out`` passed as numba first-class functions (state and stages in small
   arrays; what ``advance`` used before its own kernel);
@@ -40,7 +40,6 @@ import math
 import shutil
 import subprocess
 import sys
-import time
 
 import numpy as np
 from numba import njit
@@ -365,7 +364,8 @@ def run(ctx: Context) -> None:
         return f"{fmt(evals / t.wall)} evals/s by wall time"
 
     ctx.figure("twin kernel gc_rk4_block, fixed step", rate(tw), "rhs evals/s per CPU s",
-               f"{span / tw.cpu:.0f}x real time; best CPU {tw.cpu:.3f} s, best wall {tw.wall:.3f} s",
+               f"{span / tw.cpu:.0f}x real time; best CPU {tw.cpu:.3f} s, "
+               f"best wall {tw.wall:.3f} s",
                cpu=wall(tw))
     ctx.figure("twin kernel gc_rk4_block, capped (as in advance)", 4 * capped_steps / tcap.cpu,
                "rhs evals/s per CPU s",
@@ -373,7 +373,8 @@ def run(ctx: Context) -> None:
                f"{tcap.cpu:.3f} s, best wall {tcap.wall:.3f} s",
                cpu=f"{fmt(4 * capped_steps / tcap.wall)} evals/s by wall time")
     ctx.figure("generic shared kernel rk4_block(gc_rhs)", rate(tg), "rhs evals/s per CPU s",
-               f"{span / tg.cpu:.0f}x real time; best CPU {tg.cpu:.3f} s, best wall {tg.wall:.3f} s",
+               f"{span / tg.cpu:.0f}x real time; best CPU {tg.cpu:.3f} s, "
+               f"best wall {tg.wall:.3f} s",
                cpu=wall(tg))
     ctx.figure("numba inlined port", rate(tn), "rhs evals/s per CPU s",
                f"best CPU {tn.cpu:.3f} s, best wall {tn.wall:.3f} s", cpu=wall(tn))
@@ -402,11 +403,14 @@ def run(ctx: Context) -> None:
                   "rhs evals per CPU s, incl. the step cap the C file does not compute",
                   cpu=f"{fmt((4 * capped_steps / tcap.wall) / (evals / tc.wall))}× by wall time")
         ctx.ratio("generic shared kernel / C speed", tc.cpu / tg.cpu,
-                  f"by wall time {tc.wall / tg.wall:.3f}", cpu=f"{fmt(tc.wall / tg.wall)}× by wall time")
+                  f"by wall time {tc.wall / tg.wall:.3f}",
+                  cpu=f"{fmt(tc.wall / tg.wall)}× by wall time")
         ctx.ratio("numba inlined / C speed", tc.cpu / tn.cpu,
-                  f"by wall time {tc.wall / tn.wall:.3f}", cpu=f"{fmt(tc.wall / tn.wall)}× by wall time")
+                  f"by wall time {tc.wall / tn.wall:.3f}",
+                  cpu=f"{fmt(tc.wall / tn.wall)}× by wall time")
         ctx.ratio("numba scalar-state / C speed", tc.cpu / tsc.cpu,
-                  f"by wall time {tc.wall / tsc.wall:.3f}", cpu=f"{fmt(tc.wall / tsc.wall)}× by wall time")
+                  f"by wall time {tc.wall / tsc.wall:.3f}",
+                  cpu=f"{fmt(tc.wall / tsc.wall)}× by wall time")
         ctx.ratio("generic shared kernel / numba inlined speed", tn.cpu / tg.cpu,
                   "cost of the rhs call through a function argument and the 13 SI outputs")
         ctx.target("twin kernel / C speed", r, 0.5, extra_ok=ok, why="trajectories disagree")

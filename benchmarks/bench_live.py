@@ -19,10 +19,10 @@ path (simulator + diagnostics node + subscriber, the scenario as it is, includin
 simulator's model Lyapunov exponent every 5 s; the signals QoS is reliable, so a slow reader
 throttles the simulator), and transport only (simulator without the model Lyapunov exponent,
 + subscriber); and once paced to the wall clock at 10 kHz with the diagnostics node, where
-the latency is that of the processing rather than of a queue. CPU seconds of the children and of this
-process are printed beside. With the diagnostics node, the simulator is started once this
-subscriber has matched the node's ``/diagnostics`` writer (volatile QoS: an update published
-before the match would not reach it), as a user's tool that is up before the run.
+the latency is that of the processing rather than of a queue. CPU seconds of the children
+and of this process are printed beside. With the diagnostics node, the simulator is started
+once this subscriber has matched the node's ``/diagnostics`` writer (volatile QoS: an update
+published before the match would not reach it), as a user's tool that is up before the run.
 Target: >= 200,000 samples/s without loss; with the diagnostics node it is judged on the
 slower of delivery to the subscriber and analysis by the diagnostics node (simulated time
 between its first and last update over their arrival times), with every update received.
@@ -154,7 +154,8 @@ def live_run(ctx: Context, rate: float, duration: float, with_diagnostics: bool 
         procs["simulator"] = subprocess.Popen(
             _command() + ["node", "simulator", "--ros-args", "-p", f"scenario:={scen}",
                           "-p", f"pacing:={pacing}", "-p", f"duration:={duration}",
-                          "-p", f"wait_for_subscribers:={2 if with_diagnostics else 1}", "-p", "wait_timeout:=60.0"],
+                          "-p", f"wait_for_subscribers:={2 if with_diagnostics else 1}",
+                          "-p", "wait_timeout:=60.0"],
             cwd=REPO, stdout=open(logs / "simulator.out", "w"), stderr=subprocess.STDOUT)
         expected_updates = (int(duration / data["diagnostics"]["update_period"] + 1e-9)
                             if with_diagnostics else 0)
@@ -235,7 +236,8 @@ def run(ctx: Context) -> None:
         lossless = r["received"] == r["published"] and r["gaps"] == 0
         tag = (f"{rate / 1000:g} kHz" + (", with diagnostics node" if diag else ", transport only")
                + (", paced to the wall clock" if pacing == "realtime" else ""))
-        ctx.figure(f"live {tag}: samples/s to a subscriber without loss", r["throughput"], "samples/s",
+        ctx.figure(f"live {tag}: samples/s to a subscriber without loss", r["throughput"],
+                   "samples/s",
                    f"{r['received']:,} of {r['published']:,} samples received in "
                    f"{r['blocks']} blocks, {r['gaps']} gaps, over {r['span']:.2f} s "
                    f"(= {r['throughput'] / rate:.1f}x real time); CPU while streaming: "

@@ -105,7 +105,7 @@ def run(ctx: Context) -> None:
     budget = 120.0 if ctx.quick else 900.0
     for n in sizes:
         x = x_all[:n]
-        tw = timed(lambda: largest_lyapunov(x, dt=DT))
+        tw = timed(lambda x=x: largest_lyapunov(x, dt=DT))
         r = tw.value
         err = abs(r.value - TRUE) / TRUE
         ctx.figure(f"twin largest_lyapunov, N = {n:,}", r.value, "1/s",
@@ -135,7 +135,8 @@ def run(ctx: Context) -> None:
                 ctx.data[f"nolds_cpu_{n // 1000}k"] = res["cpu"]
             ctx.figure(f"{label}, N = {n:,}", res["value"], "1/s",
                        f"error {100 * e:.1f} %; {res['cpu']:.2f} s CPU, {res['wall']:.2f} s wall, "
-                       f"peak {res['peak_mb']:.0f} MB; {', '.join(f'{k}={v}' for k, v in kw.items())}",
+                       f"peak {res['peak_mb']:.0f} MB; "
+                       f"{', '.join(f'{k}={v}' for k, v in kw.items())}",
                        cpu=f"{res['cpu']:.2f} s CPU")
             if best is None or e < best[1]:
                 best = (label, e, res)

@@ -116,7 +116,7 @@ def _profile(fn, top: int = 10) -> list[str]:
     st = pstats.Stats(pr, stream=buf)
     total = st.total_tt
     rows = []
-    for (file, line, func), (cc, nc, tt, ct, _) in st.stats.items():
+    for (file, line, func), (_cc, nc, tt, ct, _) in st.stats.items():
         rows.append((tt, ct, nc, f"{Path(file).name}:{line}({func})"))
     rows.sort(reverse=True)
     out = [f"profile (cProfile, total {total:.2f} s; own time, cumulative, calls):"]
@@ -258,8 +258,8 @@ def bench_model(ctx: Context, name: str) -> None:
             if diag and rep:
                 continue
             out = ctx.scratch / f"{name}_e2e_{int(diag)}_{ahead}_{rep}"
-            t = timed(lambda: simulate_to_bag(sc10, out, Te, with_diagnostics=diag,
-                                              ahead_blocks=ahead))
+            t = timed(lambda out=out, diag=diag, ahead=ahead: simulate_to_bag(
+                sc10, out, Te, with_diagnostics=diag, ahead_blocks=ahead))
             key = (diag, ahead)
             if key not in best or t.value.wall_s < best[key][0].value.wall_s:
                 if key in best:
@@ -370,7 +370,8 @@ def bench_model(ctx: Context, name: str) -> None:
         amp = np.maximum(seen, 1e-300)
         e1 = float(np.max(np.abs(sol.y[:, 0] - y_pre) / amp))
         e2 = float(np.max(np.abs(sol.y[:, -1] - y_end) / amp))
-        ctx.ratio(f"{name}: solve_ivp / advance time for the same {span * 1e3:g} ms", ivp_cpu / ta.cpu,
+        ctx.ratio(f"{name}: solve_ivp / advance time for the same {span * 1e3:g} ms",
+                  ivp_cpu / ta.cpu,
                   f"CPU time; {sol.nfev:,} evaluations vs {ev if ev is not None else '?'}; states "
                   f"agree to {e1:.1e} after {n1 * dt * 1e3:g} ms, {e2:.1e} at the end "
                   "(relative to each state's largest size over the span; chaotic runs separate)")
@@ -386,7 +387,8 @@ def run(ctx: Context) -> None:
     wanted = [m for m in os.environ.get("ROTOR_TWIN_BENCH_MODELS", "").split(",") if m]
     unknown = sorted(set(wanted) - set(MODELS))
     if unknown:
-        raise SystemExit(f"ROTOR_TWIN_BENCH_MODELS: unknown model(s) {unknown}; known: {list(MODELS)}")
+        raise SystemExit(f"ROTOR_TWIN_BENCH_MODELS: unknown model(s) {unknown}; "
+                         f"known: {list(MODELS)}")
     for name in MODELS:
         if wanted and name not in wanted:
             continue

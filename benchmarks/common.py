@@ -124,7 +124,8 @@ class Context:
             ok = ok and extra_ok
             shown = f"{fmt(value)}{unit}"
             if not ((value >= threshold) if higher_is_better else (value <= threshold)):
-                f = (threshold / value if higher_is_better else value / threshold) if value else math.inf
+                f = ((threshold / value if higher_is_better else value / threshold) if value
+                     else math.inf)
                 miss = f"short by a factor {fmt(f)}"
             elif not extra_ok:
                 miss = why or "side condition failed"
@@ -185,8 +186,9 @@ def machine() -> dict[str, Any]:
     import scipy
 
     try:
-        import nolds  # noqa: F401
         from importlib.metadata import version
+
+        import nolds  # noqa: F401  (imported only to fail here when nolds is missing)
 
         nolds_v = version("nolds")
     except Exception:  # pragma: no cover

@@ -6,8 +6,8 @@ import time
 
 import numpy as np
 import pytest
-from rosgraph import ROOT
 
+from rosgraph import ROOT
 from rotor_twin.ahead import ahead
 
 

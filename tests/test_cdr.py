@@ -19,7 +19,8 @@ def test_clock_and_time_reference():
     assert (c.clock.sec, c.clock.nanosec) == (12, 321)
     raw = cdr.time_reference(3.25, "rotor", "rotor_twin")
     m = deserialize_message(raw, TimeReference)
-    assert (m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id) == (3, 250000000, "rotor_twin")
+    assert (m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id) == (
+        3, 250000000, "rotor_twin")
     assert (m.time_ref.sec, m.time_ref.nanosec, m.source) == (3, 250000000, "rotor")
     r = TS.deserialize_cdr(raw, "sensor_msgs/msg/TimeReference")
     assert r.source == "rotor" and r.time_ref.nanosec == 250000000
@@ -71,8 +72,8 @@ def test_signal_block_bytes_decode_to_the_block():
     from std_msgs.msg import Float64MultiArray
 
     rng = np.random.default_rng(0)
-    blk = SignalBlock(t=np.arange(1, 6) * 1e-3, y=rng.normal(size=(5, 3)), names=("x", "y_ab", "Fz"),
-                      units=("m", "m", "N"), dt=1e-3)
+    blk = SignalBlock(t=np.arange(1, 6) * 1e-3, y=rng.normal(size=(5, 3)),
+                      names=("x", "y_ab", "Fz"), units=("m", "m", "N"), dt=1e-3)
     data = np.column_stack([blk.t, blk.y])
     raw = cdr.float64_multiarray(block_labels(blk), data)
     got = msg_to_block(deserialize_message(raw, Float64MultiArray))

@@ -8,6 +8,7 @@ import threading
 import time
 
 import pytest
+
 from rosgraph import ROOT, launch
 
 pytestmark = pytest.mark.ros

@@ -135,13 +135,17 @@ def correlation_dimension(x, *, delay: int | None = None, dimension: int | None 
         tau, m = 0, arr.shape[1]
         Tm = mean_period(arr[:, 0])
     else:
-        a = as_series(arr, "x", min_length=100)
-        Tm = mean_period(a)
+        series = as_series(arr, "x", min_length=100)
+        Tm = mean_period(series)
         if delay is None or dimension is None:
-            emb = choose_embedding(a, delay=delay)
-        tau = _check_int(delay, "delay", 1) if delay is not None else emb.delay
-        m = _check_int(dimension, "dimension", 1, 30) if dimension is not None else emb.dimension
-        Y = delay_embed(a, m, tau)
+            emb = choose_embedding(series, delay=delay)
+            tau = _check_int(delay, "delay", 1) if delay is not None else emb.delay
+            m = (_check_int(dimension, "dimension", 1, 30) if dimension is not None
+                 else emb.dimension)
+        else:
+            tau = _check_int(delay, "delay", 1)
+            m = _check_int(dimension, "dimension", 1, 30)
+        Y = delay_embed(series, m, tau)
     M = Y.shape[0]
     w = int(math.ceil(Tm)) if theiler is None else _check_int(theiler, "theiler", 0)
     max_points = _check_int(max_points, "max_points", 100)

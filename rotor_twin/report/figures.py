@@ -16,8 +16,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import NullLocator
 
-from rotor_twin.report.style import (COLORS, axis_label, new_figure, note_axes, si_scale,
-                                     styled)
+from rotor_twin.report.style import COLORS, axis_label, new_figure, note_axes, si_scale, styled
 
 PEAK_GID = "peak-label"
 _MAX_LINE_POINTS = 60_000  # beyond this a trace is drawn as its min/max envelope (2000 bins)
@@ -142,7 +141,8 @@ def time_traces(t: np.ndarray, panels: Mapping[str, Sequence[Trace]],
                 assert zoom is not None
                 i0, i1 = np.searchsorted(t, zoom[0]), np.searchsorted(t, zoom[1], side="right")
                 for tr in same:
-                    az.plot(t[i0:i1], np.asarray(tr.values, float)[i0:i1] * sc.factor, label=tr.name)
+                    az.plot(t[i0:i1], np.asarray(tr.values, float)[i0:i1] * sc.factor,
+                            label=tr.name)
                 _draw_bands(az, bands, set(seen))
                 az.set_xlim(zoom)
                 az.sharey(ax)
@@ -219,7 +219,7 @@ def _annotate(ax: Any, peaks: Sequence[PeakAnnotation], factor: float, x0: float
         half = 0.5 * (len(p.text) * 0.62 * 7.5 + 8.0) / width_pt
         iv = (xf - half, xf + half)
 
-        def overlap(r: int) -> float:
+        def overlap(r: int, iv: tuple[float, float] = iv) -> float:
             return sum(max(0.0, min(iv[1], b) - max(iv[0], a)) for a, b in occupied[r])
 
         row = next((r for r in range(rows) if overlap(r) == 0.0), None)
@@ -235,8 +235,9 @@ def _annotate(ax: Any, peaks: Sequence[PeakAnnotation], factor: float, x0: float
                                     shrinkB=3))
 
 
-def spectrum_figure(frequencies: np.ndarray, amplitudes: np.ndarray, peaks: Sequence[PeakAnnotation],
-                    *, channel: str, unit: str, full_frequencies: np.ndarray | None = None,
+def spectrum_figure(frequencies: np.ndarray, amplitudes: np.ndarray,
+                    peaks: Sequence[PeakAnnotation], *, channel: str, unit: str,
+                    full_frequencies: np.ndarray | None = None,
                     full_amplitudes: np.ndarray | None = None,
                     full_peaks: Sequence[PeakAnnotation] = (), full_note: str = "",
                     fmax: float | None = None, subtitle: str = "") -> Figure:
@@ -317,7 +318,9 @@ def waterfall_figure(times: np.ndarray, speeds_hz: np.ndarray, frequencies: np.n
         keep = f <= top * 1.02
         mesh = ax.pcolormesh(f[keep], yv, db[:, keep], shading="nearest", cmap="magma",
                              vmin=-dynamic_range_db, vmax=0.0, rasterized=True)
-        fig.colorbar(mesh, ax=ax, label=f"amplitude of {channel} [dB re {ref * si_scale(ref, unit).factor:.3g} {si_scale(ref, unit).unit}]")
+        rs = si_scale(ref, unit)
+        fig.colorbar(mesh, ax=ax,
+                     label=f"amplitude of {channel} [dB re {ref * rs.factor:.3g} {rs.unit}]")
         if use_speed:
             for k in orders:
                 ax.plot(k * yv, yv, color=COLORS["order_line"], lw=0.9, ls=(0, (4, 3)), alpha=0.9)
@@ -326,7 +329,9 @@ def waterfall_figure(times: np.ndarray, speeds_hz: np.ndarray, frequencies: np.n
                             textcoords="offset points", color="black", fontsize=8, ha="center",
                             va="bottom", annotation_clip=False)
             ax.set_ylabel(axis_label("shaft speed", "Hz"))
-            sec = ax.secondary_yaxis("right", functions=(lambda x: 60.0 * x, lambda x: x / 60.0))
+            # np.multiply / np.divide: the stubs type the conversions on ArrayLike
+            sec = ax.secondary_yaxis("right", functions=(lambda x: np.multiply(x, 60.0),
+                                                         lambda x: np.divide(x, 60.0)))
             sec.set_ylabel(axis_label("shaft speed", "rev/min"))
         else:
             ax.set_ylabel(axis_label("time t", "s"))
@@ -412,7 +417,8 @@ def regime_timeline(times: np.ndarray, lam: np.ndarray, lam_unc: np.ndarray,
         if lam_model is not None and np.isfinite(np.asarray(lam_model, float)).any():
             lm = np.asarray(lam_model, dtype=float)
             ax1.plot(t, lm, "s--", ms=3.5, lw=0.8, label="λ_max of the model (Benettin)")
-        if not ok.any() and (lam_model is None or not np.isfinite(np.asarray(lam_model, float)).any()):
+        if not ok.any() and (lam_model is None
+                             or not np.isfinite(np.asarray(lam_model, float)).any()):
             ax1.text(0.5, 0.5, "no Lyapunov estimate in the diagnostics", ha="center",
                      va="center", transform=ax1.transAxes, color="#555555")
         ax1.axhline(0.0, color="#888888", lw=0.7)
@@ -451,7 +457,8 @@ def _regime_group(label: str) -> str:
 
 def _regime_categories(labels: Sequence[str]) -> list[str]:
     present = {_regime_group(r) for r in labels}
-    cats = [c for c in REGIME_ORDER if c in present or c in ("periodic", "quasi_periodic", "chaotic")]
+    cats = [c for c in REGIME_ORDER
+            if c in present or c in ("periodic", "quasi_periodic", "chaotic")]
     cats += sorted(present - set(cats))
     return cats
 

@@ -47,7 +47,8 @@ def _regime_rank(label: str) -> tuple[int, int]:
     return (1, order.index(label) if label in order else len(order))
 
 
-def regime_runs(values: np.ndarray, regimes: tuple[str, ...] | list[str]) -> list[tuple[float, float, str]]:
+def regime_runs(values: np.ndarray,
+                regimes: tuple[str, ...] | list[str]) -> list[tuple[float, float, str]]:
     """Consecutive steps with the same regime as ``(first value, last value, regime)``."""
     runs: list[tuple[float, float, str]] = []
     for v, r in zip(np.asarray(values, dtype=float), regimes):
@@ -137,7 +138,8 @@ def amplitude_figure(result: Any, *, param_unit: str = "", channel_unit: str = "
                     ms=4, lw=1.0, color=st["color"], label=st["label"])
         ax.set_xlabel(axis_label(result.param, param_unit))
         ax.set_ylabel(axis_label(f"amplitude of {name} (½ peak-to-peak)", sc.unit))
-        ax.set_title(title or f"amplitude-frequency curve: {result.model}, {name} against {result.param}")
+        ax.set_title(title or f"amplitude-frequency curve: {result.model}, {name} "
+                              f"against {result.param}")
         ax.legend(loc="upper left")
     return fig
 
