@@ -305,13 +305,13 @@ def _theiler_tree_nearest(pts: np.ndarray, theiler: int, q: np.ndarray, tree: cK
     rest = np.flatnonzero(~settled)
     if rest.size:
         nn[rest], dist[rest] = _theiler_nearest_growing_k(pts, theiler, q[rest], tree,
-                                                                     min_distance)
+                                                          min_distance)
     return nn, dist
 
 
 def _theiler_nearest_growing_k(pts: np.ndarray, theiler: int, q: np.ndarray | None,
-                                         tree: cKDTree | None,
-                                         min_distance: float) -> tuple[np.ndarray, np.ndarray]:
+                               tree: cKDTree | None,
+                               min_distance: float) -> tuple[np.ndarray, np.ndarray]:
     """Theiler-window nearest neighbours by k-nearest queries with k = 8, 32, 128, ...
 
     Repeated only for the points whose k candidates were all inadmissible (without
