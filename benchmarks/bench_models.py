@@ -18,7 +18,10 @@ scenario (``config/default.yaml`` for the gear-coupling rotor, else the model's 
    interleaved, and their ratio;
 4. **kernel vs solve_ivp**: from the same settled state, a fixed simulated span integrated by
    ``model.advance`` (compiled) and by ``scipy.integrate.solve_ivp`` (RK45, rtol 1e-6, atol
-   1e-8 of each state's size) on the model's pure-numpy ``rhs_numpy``. Printed: RHS evaluations
+   1e-8 of each state's size) on a pure-numpy right-hand side: the independent numpy form of the
+   test oracles (``tests/oracles/<model>.py``, see ``NUMPY_RHS``) where there is one, else the
+   model's ``rhs_numpy`` (a model's own ``rhs_numpy`` may be an adapter over its compiled
+   equations, which is no "Python right-hand side" baseline). Printed: RHS evaluations
    per CPU second of both (the compiled count is the integrator's nominal stages x steps; event
    location adds a few more, so it is a lower bound), their ratio (target >= 100x), the wall
    ratio for the same span, and the agreement of the end states.
@@ -33,17 +36,23 @@ run is profiled (cProfile, top functions by own time) to show where the time goe
 from __future__ import annotations
 
 import cProfile
+import importlib
 import io
 import math
 import os
 import pstats
 import shutil
+import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from benchmarks.common import REPO, Context, best_of, fmt, timed
+
+sys.path.insert(0, str(REPO / "tests"))  # the pure-numpy right-hand sides are test oracles
 
 NAME = "models"
 TITLE = "models: real time, end to end into a bag, kernel vs solve_ivp"
@@ -53,6 +62,24 @@ PREFERRED = {"gear_coupling_rotor": "default.yaml",
              "dual_rotor": "dual_rotor_combination_C2.yaml",
              "jeffcott_rub": "jeffcott_rub_forward_rub.yaml"}
 RTOL = 1e-6
+
+
+def _numpy_rhs(model: Any) -> Callable[[float, np.ndarray, float], np.ndarray] | None:
+    """The pure-numpy right-hand side ``f(t, y, speed)`` of the solve_ivp baseline."""
+    try:
+        oracle = importlib.import_module(f"oracles.{model.name}")
+    except ImportError:
+        oracle = None
+    if model.name == "spiral_bevel" and oracle is not None:
+        return lambda t, y, s: oracle.rhs_fourier(model, t, y, s)
+    if model.name == "gear_coupling_rotor" and oracle is not None:
+        return lambda t, y, s: oracle.rhs_numpy(model.params, t, y, s)
+    if model.name == "jeffcott_rub" and oracle is not None:
+        return lambda t, y, s: oracle.rhs_numpy(model.params, y, s)
+    if model.name in ("gear_pair", "mhd_bearing_rotor") and oracle is not None:
+        return lambda t, y, s: oracle.rhs_numpy(model, t, y, s)
+    fn = getattr(model, "rhs_numpy", None)
+    return None if fn is None else (lambda t, y, s: fn(t, y, s))
 
 
 class _Budget(Exception):
@@ -322,8 +349,9 @@ def bench_model(ctx: Context, name: str) -> None:
     y_pre = yk.copy()
     model.advance(y_pre, t_set, n1, dt, s0, s0)
     t_pre = t_set + n1 * dt
-    if not hasattr(model, "rhs_numpy"):
-        ctx.note(f"{name}: no rhs_numpy: solve_ivp comparison skipped")
+    numpy_rhs = _numpy_rhs(model)
+    if numpy_rhs is None:
+        ctx.note(f"{name}: no numpy right-hand side: solve_ivp comparison skipped")
         return
     budget = 5.0 if q else 60.0
     count = [0]
@@ -337,7 +365,7 @@ def bench_model(ctx: Context, name: str) -> None:
             np.maximum(seen, np.abs(y), out=seen)
             if count[0] % 256 == 0 and time.process_time() - c_start[0] > budget:
                 raise _Budget
-        return model.rhs_numpy(t, y, s0)
+        return numpy_rhs(t, y, s0)
 
     scale = np.maximum(np.maximum(np.abs(yk), np.abs(y_end)), 1e-300)
     c_start[0] = time.process_time()

@@ -28,6 +28,7 @@ REPO = Path(__file__).resolve().parents[1]
 _NUMBER = re.compile(r"^\s*([-+]?[0-9][0-9,]*\.?[0-9]*(?:[eE][-+]?[0-9]+)?)\s*(.*)$")
 # units whose figure is better when lower (times, sizes, latencies); everything else (rates,
 # speed-ups "x"/"×", samples/s, real-time factors) is better when higher
+_ZERO = 1e-9  # figures smaller than this in magnitude are zero (no ratio is meaningful)
 _LOWER = ("s", "ms", "µs", "us", "ns", "MB", "MiB", "GB", "KB", "kB", "B", "s/update")
 
 
@@ -88,8 +89,11 @@ def compare(base: dict[tuple[str, str], tuple[float, str]],
         (b, unit), (n, _) = base[key], new[key]
         ratio = n / b if b else float("nan")
         low = _lower_is_better(unit)
-        worse = (ratio > 1 + tolerance) if low else (ratio < 1 - tolerance)
-        verdict = "worse" if worse else "same or better"
+        if max(abs(b), abs(n)) < _ZERO:  # e.g. a memory slope of 1e-13 MB/h: both are zero
+            verdict = "same (both zero)"
+        else:
+            worse = (ratio > 1 + tolerance) if low else (ratio < 1 - tolerance)
+            verdict = "worse" if worse else "same or better"
         rows.append((key[0], key[1], f"{b:.4g} {unit}", f"{n:.4g} {unit}", f"{ratio:.3f}",
                      verdict))
     return rows
