@@ -76,14 +76,19 @@ def _table_as_the_node_built_it(t: float, data, label: str) -> Float64MultiArray
 
 @pytest.mark.parametrize("columns", [SPECTRUM_COLUMNS, POINCARE_COLUMNS])
 @pytest.mark.parametrize("as_tuple", [True, False])
-def test_spectrum_and_poincare_tables_have_the_same_bytes_as_before_and_round_trip(columns,
-                                                                                   as_tuple):
+def test_spectrum_and_poincare_tables_have_the_same_content_as_before_and_round_trip(columns,
+                                                                                     as_tuple):
     rng = np.random.default_rng(3)
     cols = (np.linspace(0.0, 500.0, 257), rng.random(257))
     data = cols if as_tuple else np.column_stack(cols)
     t = 12.345678901234
-    raw = serialize_message(table_to_rclpy(t, data, columns))
-    assert raw == serialize_message(_table_as_the_node_built_it(t, data, columns))
+    msg = table_to_rclpy(t, data, columns)
+    before = _table_as_the_node_built_it(t, data, columns)
+    # every field equal (rclpy leaves the CDR padding bytes uninitialised, so the serialised
+    # bytes may differ there while the messages are the same); and of the same size on the wire
+    assert msg == before
+    raw = serialize_message(msg)
+    assert len(raw) == len(serialize_message(before))
     for msg in (deserialize_message(raw, Float64MultiArray),
                 TS.deserialize_cdr(raw, "std_msgs/msg/Float64MultiArray"),
                 table_to_rosbags(t, data, columns, TS)):
